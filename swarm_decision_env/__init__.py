@@ -1,0 +1,25 @@
+"""swarm_decision_env: the collective decision study of Soma et al. as a PettingZoo env.
+
+Use ``from swarm_decision_env import swarm_decision_v0`` then
+``swarm_decision_v0.parallel_env(n_robots=60, comm_range=0.4)``.
+"""
+
+from __future__ import annotations
+
+from swarm_decision_env import swarm_decision_v0
+from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.observation import ObservationLayout
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BatchStep",
+    "EnvConfig",
+    "ObservationLayout",
+    "SwarmAction",
+    "SwarmDecisionEnv",
+    "__version__",
+    "swarm_decision_v0",
+]

@@ -1,0 +1,171 @@
+"""A robot's action, and the batch of all robots' actions for one tick.
+
+One robot's action is a ``gymnasium.spaces.Dict``:
+
+| key | space | meaning |
+| --- | --- | --- |
+| move | Box(-1, 1, (2,)) | goal vector in the robot frame (x forward, y left), times max speed; its length is clipped to 1 |
+| broadcast | Discrete(3) | belief broadcast this tick: 0 none, 1 tagged zone A, 2 tagged zone B |
+| belief | Box(0, 1, (1,)) | value carried by the broadcast |
+| put | MultiBinary(K) | put to stigmergy key k |
+| put_value | Box(0, 1, (K,)) | value put to key k |
+| get | MultiBinary(K) | get key k (queues a QUERY; the value is in the observation) |
+| opinion | Discrete(3) | declared opinion: 0 undecided, 1 zone A, 2 zone B |
+
+Out-of-range numbers are clipped (a move longer than 1 is scaled to length 1,
+discrete values to their range); NaN or inf is a ``ValueError`` naming the
+robot. The env turns the dict of per-robot actions into one
+:class:`SwarmAction` (arrays over robots); vectorised policies may hand a
+``SwarmAction`` to ``env.unwrapped.step_batch`` directly and skip the dicts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+OPINION_UNDECIDED = 0
+OPINION_A = 1
+OPINION_B = 2
+ACTION_KEYS = ("move", "broadcast", "belief", "put", "put_value", "get", "opinion")
+
+
+def action_space(keys: int) -> spaces.Dict:
+    """Build the action space of one robot with ``keys`` stigmergy keys."""
+    return spaces.Dict(
+        {
+            "move": spaces.Box(-1.0, 1.0, (2,), np.float32),
+            "broadcast": spaces.Discrete(3),
+            "belief": spaces.Box(0.0, 1.0, (1,), np.float32),
+            "put": spaces.MultiBinary(keys),
+            "put_value": spaces.Box(0.0, 1.0, (keys,), np.float32),
+            "get": spaces.MultiBinary(keys),
+            "opinion": spaces.Discrete(3),
+        }
+    )
+
+
+@dataclass
+class SwarmAction:
+    """All robots' actions for one tick, as arrays over robots.
+
+    Attributes:
+        move: Goal vectors, shape (N, 2), each of length <= 1.
+        broadcast: Broadcast tags (0 none, 1 A, 2 B), shape (N,).
+        belief: Broadcast values, shape (N,).
+        put: Put masks, shape (N, K), bool.
+        put_value: Put values, shape (N, K).
+        get: Get masks, shape (N, K), bool.
+        opinion: Declared opinions (0 undecided, 1 A, 2 B), shape (N,).
+    """
+
+    move: np.ndarray
+    broadcast: np.ndarray
+    belief: np.ndarray
+    put: np.ndarray
+    put_value: np.ndarray
+    get: np.ndarray
+    opinion: np.ndarray
+
+    @classmethod
+    def idle(cls, n: int, keys: int) -> SwarmAction:
+        """Return the action that stands still, sends nothing and declares nothing."""
+        return cls(
+            move=np.zeros((n, 2), np.float32),
+            broadcast=np.zeros(n, np.int64),
+            belief=np.zeros(n, np.float32),
+            put=np.zeros((n, keys), np.bool_),
+            put_value=np.zeros((n, keys), np.float32),
+            get=np.zeros((n, keys), np.bool_),
+            opinion=np.zeros(n, np.int64),
+        )
+
+    def validated(self, agents: Sequence[str], keys: int) -> SwarmAction:
+        """Return a clipped copy; raise ValueError on wrong shapes or NaN/inf.
+
+        Args:
+            agents: Agent names, used to name the robot in error messages.
+            keys: Number of stigmergy keys.
+        """
+        n = len(agents)
+        shapes = {
+            "move": (n, 2),
+            "broadcast": (n,),
+            "belief": (n,),
+            "put": (n, keys),
+            "put_value": (n, keys),
+            "get": (n, keys),
+            "opinion": (n,),
+        }
+        arrays: dict[str, np.ndarray] = {}
+        for name, shape in shapes.items():
+            arr = np.asarray(getattr(self, name))
+            if arr.shape != shape:
+                try:
+                    arr = arr.reshape(shape)
+                except ValueError:
+                    raise ValueError(
+                        f"action field {name!r} has shape {arr.shape}, expected {shape}"
+                    ) from None
+            if arr.dtype.kind in "fc":
+                bad = ~np.isfinite(arr)
+                if bad.any():
+                    robot = int(np.argwhere(bad)[0][0])
+                    raise ValueError(
+                        f"action of {agents[robot]}: {name!r} is not finite ({arr[robot]!r})"
+                    )
+            arrays[name] = arr
+        move = arrays["move"].astype(np.float64)
+        length = np.hypot(move[:, 0], move[:, 1])
+        move = move / np.maximum(length, 1.0)[:, None]
+        return SwarmAction(
+            move=move,
+            broadcast=np.clip(np.rint(arrays["broadcast"]), 0, 2).astype(np.int8),
+            belief=np.clip(arrays["belief"], 0.0, 1.0).astype(np.float64),
+            put=arrays["put"].astype(np.bool_),
+            put_value=np.clip(arrays["put_value"], 0.0, 1.0).astype(np.float64),
+            get=arrays["get"].astype(np.bool_),
+            opinion=np.clip(np.rint(arrays["opinion"]), 0, 2).astype(np.int8),
+        )
+
+    @classmethod
+    def from_dicts(cls, actions: Mapping[str, Any], agents: Sequence[str]) -> SwarmAction:
+        """Stack per-robot action dicts into arrays (the PettingZoo boundary).
+
+        Args:
+            actions: Agent name to that robot's action dict.
+            agents: The live agents, in order; every one must have an action.
+
+        Raises:
+            KeyError: If a robot has no action or its dict misses a key.
+        """
+        try:
+            per_robot = [actions[a] for a in agents]
+        except KeyError as err:
+            raise KeyError(
+                f"no action for {err.args[0]}: step() needs an action for every live robot"
+            ) from None
+        columns = []
+        for key in ACTION_KEYS:
+            try:
+                columns.append(np.array([a[key] for a in per_robot]))
+            except KeyError:
+                robot = next(agent for agent, a in zip(agents, per_robot) if key not in a)
+                raise KeyError(
+                    f"action of {robot} has no {key!r}; expected keys {list(ACTION_KEYS)}"
+                ) from None
+            except (TypeError, ValueError) as err:
+                raise ValueError(f"action field {key!r} cannot be stacked: {err}") from None
+        return cls(*columns)
+
+    def to_dicts(self, agents: Sequence[str]) -> dict[str, dict[str, Any]]:
+        """Split into per-robot action dicts (the inverse of :meth:`from_dicts`)."""
+        cols = [getattr(self, key) for key in ACTION_KEYS]
+        return {
+            agent: dict(zip(ACTION_KEYS, values, strict=True))
+            for agent, values in zip(agents, zip(*cols, strict=True), strict=True)
+        }

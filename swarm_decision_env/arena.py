@@ -1,0 +1,134 @@
+"""Arena geometry: walls, zones, light, beacons and the floor model.
+
+The study's arena is 4 m x 4 m centred at the origin: zone B for y in [-2, -1],
+the nest for y in [-1, 1] and zone A for y in [1, 2], with a light above zone A
+and five beacons behind the wall of each zone. Every length here scales with
+``arena_size`` so that larger swarms can keep the study's density.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from swarm_decision_env.config import EnvConfig
+
+ZONE_NEST = 0
+ZONE_A = 1
+ZONE_B = 2
+ZONE_NAMES = ("nest", "A", "B")
+
+BEACON_RANGE = 1.2
+BEACONS_PER_ZONE = 5
+GREY = 0.5  # ground reading on the nest floor: neither white (1) nor black (0)
+
+
+@dataclass(frozen=True)
+class Arena:
+    """Geometry of one arena.
+
+    Attributes:
+        half: Half the side of the square arena (walls at +-half).
+        zone_edge: |y| beyond which a point is in zone A (y > 0) or B (y < 0).
+        light: Position (x, y) of the light, above zone A.
+        beacons: Beacon positions, shape (2 * 5, 2); rows 0-4 zone A, 5-9 zone B.
+        beacon_zone: Zone of each beacon (ZONE_A or ZONE_B), shape (10,).
+        beacon_range: Radio range of a beacon in metres.
+    """
+
+    half: float
+    zone_edge: float
+    light: np.ndarray
+    beacons: np.ndarray
+    beacon_zone: np.ndarray
+    beacon_range: float
+
+    @classmethod
+    def from_config(cls, config: EnvConfig) -> Arena:
+        """Build the arena for ``config.arena_size`` (the study: 4 m)."""
+        half = config.arena_size / 2.0
+        xs = np.linspace(-half + 0.2, half - 0.2, BEACONS_PER_ZONE)
+        beacons = np.concatenate(
+            [
+                np.stack([xs, np.full_like(xs, half + 0.2)], axis=1),
+                np.stack([xs, np.full_like(xs, -half - 0.2)], axis=1),
+            ]
+        )
+        zones = np.array([ZONE_A] * BEACONS_PER_ZONE + [ZONE_B] * BEACONS_PER_ZONE, np.int8)
+        return cls(
+            half=half,
+            zone_edge=half / 2.0,
+            light=np.array([0.0, half - 0.05]),
+            beacons=beacons,
+            beacon_zone=zones,
+            beacon_range=BEACON_RANGE * config.arena_size / 4.0,
+        )
+
+    def zone_of(self, positions: np.ndarray) -> np.ndarray:
+        """Return the ground-truth zone (ZONE_NEST / ZONE_A / ZONE_B) of each point.
+
+        Args:
+            positions: Points, shape (..., 2).
+
+        Returns:
+            int8 array of shape (...).
+        """
+        y = positions[..., 1]
+        zone = np.full(y.shape, ZONE_NEST, np.int8)
+        zone[y > self.zone_edge] = ZONE_A
+        zone[y < -self.zone_edge] = ZONE_B
+        return zone
+
+
+class Floor:
+    """The floor of the two sampling zones.
+
+    With ``floor="bernoulli"`` every ground reading in zone A (B) is white with
+    probability rho_A (rho_B), drawn afresh each tick, as the study's reference
+    configuration does. With ``floor="tiles"`` a grid of square tiles is drawn
+    once per episode, each white with the zone's probability, as the paper's
+    text describes; readings are then fixed by position. The nest reads grey.
+    """
+
+    def __init__(self, config: EnvConfig, arena: Arena) -> None:
+        """Prepare the floor model; draw the tiles with :meth:`reset`."""
+        self._config = config
+        self._arena = arena
+        self._rho = np.array([GREY, config.rho_a, config.rho_b])
+        self._tiles: np.ndarray | None = None
+        self._n_tiles = int(np.ceil(2.0 * arena.half / config.tile_size))
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Draw the episode's tile grid (only for the tile floor model)."""
+        if self._config.floor != "tiles":
+            return
+        n = self._n_tiles
+        ys = (np.arange(n) + 0.5) * self._config.tile_size - self._arena.half
+        zone = self._arena.zone_of(np.stack([np.zeros(n), ys], axis=1))
+        rho = self._rho[zone][:, None]
+        white = rng.random((n, n)) < rho
+        self._tiles = np.where(zone[:, None] == ZONE_NEST, GREY, white.astype(np.float64))
+
+    @property
+    def tiles(self) -> np.ndarray | None:
+        """The tile grid, indexed [row (y), column (x)]; None for the Bernoulli floor."""
+        return self._tiles
+
+    def read(self, points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Return the ground reading (1 white, 0 black, 0.5 grey) under each point.
+
+        Args:
+            points: Sensor positions in the world frame, shape (..., 2).
+            rng: The env's generator (used by the Bernoulli floor).
+
+        Returns:
+            float32 readings of shape (...).
+        """
+        zone = self._arena.zone_of(points)
+        if self._tiles is None:
+            white = rng.random(zone.shape) < self._rho[zone]
+            return np.where(zone == ZONE_NEST, GREY, white).astype(np.float32)
+        idx = np.floor((points + self._arena.half) / self._config.tile_size).astype(np.intp)
+        np.clip(idx, 0, self._n_tiles - 1, out=idx)
+        return self._tiles[idx[..., 1], idx[..., 0]].astype(np.float32)

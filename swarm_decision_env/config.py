@@ -1,0 +1,221 @@
+"""Validated configuration of the swarm decision environment.
+
+Every keyword of :func:`swarm_decision_env.swarm_decision_v0.parallel_env` is a
+field of :class:`EnvConfig`. The defaults are the reference parameters of the
+study (see ``docs/environment.md`` for where each one comes from). Values are
+checked once, at construction: a wrong type is a ``TypeError`` and a value out
+of range a ``ValueError``, each naming the keyword, the value and the allowed
+range, so nothing fails later in the middle of an episode.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+FLOOR_MODELS = ("bernoulli", "tiles")
+PLACEMENTS = ("uniform", "normal")
+CONFLICT_HANDLERS = ("max_value", "min_value")
+RENDER_MODES = ("human", "rgb_array")
+
+# Khepera IV (DESIGN.md section 2).
+ROBOT_RADIUS = 0.0704
+WHEEL_DISTANCE = 0.1054
+ROBOT_MASS = 0.4
+TICKS_PER_SECOND = 10
+
+
+def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise TypeError(f"{name} must be an int, got {type(value).__name__} {value!r}")
+    if value < low or (high is not None and value > high):
+        allowed = f"[{low}, {high}]" if high is not None else f">= {low}"
+        raise ValueError(f"{name}={value!r} is out of range: allowed {allowed}")
+
+
+def _check_float(
+    name: str,
+    value: Any,
+    low: float,
+    high: float = math.inf,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{name}={value!r} must be finite")
+    too_low = value <= low if low_open else value < low
+    too_high = value >= high if high_open else value > high
+    if too_low or too_high:
+        left = "(" if low_open else "["
+        right = ")" if high_open or high == math.inf else "]"
+        raise ValueError(f"{name}={value!r} is out of range: allowed {left}{low}, {high}{right}")
+
+
+def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ValueError(f"{name}={value!r} is not allowed: choose one of {list(choices)}")
+
+
+def _check_bool(name: str, value: Any) -> None:
+    if not isinstance(value, bool):
+        raise TypeError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Every keyword of the environment, with the study's reference defaults.
+
+    Attributes:
+        n_robots: Swarm size N (>= 1). The study sweeps 2 to 150.
+        comm_range: Radio range R in metres (>= 0); the study uses 0.4, 0.8, 1.2.
+        rho_a: Fill ratio (probability of white) of zone A, in [0, 1].
+        rho_b: Fill ratio of zone B, in [0, 1].
+        floor: ``"bernoulli"`` (each ground reading a fresh draw, as the
+            reference configuration) or ``"tiles"`` (a persistent tile grid per
+            episode, as the paper's text describes).
+        tile_size: Tile edge in metres for ``floor="tiles"``, in (0, 1].
+        placement: ``"uniform"`` over the nest or ``"normal"`` around its centre.
+        placement_std: Standard deviation (x, y share it) of the normal placement,
+            in metres, in (0, 2].
+        packet_bytes: Radio packet budget per robot per tick, in bytes; at least the
+            largest message (68 B) so that every message can be sent.
+        packet_loss: Probability that one packet from a sender to one receiver is
+            lost, in [0, 1).
+        max_cycles: Episode length limit in ticks (10 ticks per second), >= 1.
+        physics_substeps: Chipmunk substeps per tick, in [1, 100]; 10 reproduces
+            ARGoS exactly, the default is the measured cheaper equivalent.
+        max_speed: Wheel speed limit in m/s, in (0, 2].
+        arena_size: Side of the square arena in metres, in [2, 100]; the zones,
+            beacons and light scale with it (4 m in the study).
+        stigmergy_keys: Number of virtual stigmergy keys, in [1, 16] (the study uses
+            two: the aggregates of zone A and zone B).
+        conflict_handler: How equal-timestamp entries by different writers are
+            resolved: ``"max_value"`` (the study), ``"min_value"``, or a
+            ``numba.njit`` function ``(local_value, local_writer, incoming_value,
+            incoming_writer) -> bool`` returning True to keep the incoming entry.
+        reward_time: Team reward per tick before consensus (a time penalty).
+        reward_correct: Team reward on the tick the swarm agrees on the better zone.
+        reward_wrong: Team reward on the tick the swarm agrees on the worse zone.
+        reward_avoidance: Team reward per robot-tick in collision avoidance,
+            divided by N.
+        reward_conflict: Team reward per stigmergy conflict, divided by N.
+        reward_radio_byte: Team reward per byte sent on the radio, divided by N.
+        privileged_observations: Append ground-truth position and heading
+            (x, y, cos, sin) to each observation; off by default, for analysis
+            and ablations only.
+        render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
+        render_radio_links: Draw a line between robots within radio range.
+    """
+
+    n_robots: int = 20
+    comm_range: float = 0.8
+    rho_a: float = 0.9
+    rho_b: float = 0.1
+    floor: str = "bernoulli"
+    tile_size: float = 0.1
+    placement: str = "uniform"
+    placement_std: float = 0.5
+    packet_bytes: int = 75
+    packet_loss: float = 0.0
+    max_cycles: int = 60_000
+    physics_substeps: int = 2
+    max_speed: float = 0.5
+    arena_size: float = 4.0
+    stigmergy_keys: int = 2
+    conflict_handler: str | Callable[..., bool] = "max_value"
+    reward_time: float = -0.01
+    reward_correct: float = 10.0
+    reward_wrong: float = -10.0
+    reward_avoidance: float = 0.0
+    reward_conflict: float = 0.0
+    reward_radio_byte: float = 0.0
+    privileged_observations: bool = False
+    render_mode: str | None = None
+    render_radio_links: bool = False
+
+    def __post_init__(self) -> None:
+        """Validate every field; raise TypeError or ValueError naming it."""
+        _check_int("n_robots", self.n_robots, 1)
+        _check_float("comm_range", self.comm_range, 0.0)
+        _check_float("rho_a", self.rho_a, 0.0, 1.0)
+        _check_float("rho_b", self.rho_b, 0.0, 1.0)
+        _check_choice("floor", self.floor, FLOOR_MODELS)
+        _check_float("tile_size", self.tile_size, 0.0, 1.0, low_open=True)
+        _check_choice("placement", self.placement, PLACEMENTS)
+        _check_float("placement_std", self.placement_std, 0.0, 2.0, low_open=True)
+        from swarm_decision_env.radio import MAX_MESSAGE_BYTES
+
+        _check_int("packet_bytes", self.packet_bytes, MAX_MESSAGE_BYTES, 65_535)
+        _check_float("packet_loss", self.packet_loss, 0.0, 1.0, high_open=True)
+        _check_int("max_cycles", self.max_cycles, 1)
+        _check_int("physics_substeps", self.physics_substeps, 1, 100)
+        _check_float("max_speed", self.max_speed, 0.0, 2.0, low_open=True)
+        _check_float("arena_size", self.arena_size, 2.0, 100.0)
+        _check_int("stigmergy_keys", self.stigmergy_keys, 1, 16)
+        if isinstance(self.conflict_handler, str):
+            _check_choice("conflict_handler", self.conflict_handler, CONFLICT_HANDLERS)
+        elif not callable(self.conflict_handler):
+            raise TypeError(
+                "conflict_handler must be one of "
+                f"{list(CONFLICT_HANDLERS)} or a numba.njit function, got {self.conflict_handler!r}"
+            )
+        for name in (
+            "reward_time",
+            "reward_correct",
+            "reward_wrong",
+            "reward_avoidance",
+            "reward_conflict",
+            "reward_radio_byte",
+        ):
+            _check_float(name, getattr(self, name), -math.inf)
+        _check_bool("privileged_observations", self.privileged_observations)
+        if self.render_mode is not None:
+            _check_choice("render_mode", self.render_mode, RENDER_MODES)
+        _check_bool("render_radio_links", self.render_radio_links)
+        from swarm_decision_env.placement import nest_capacity
+
+        capacity = nest_capacity(self.arena_size)
+        if self.n_robots > capacity:
+            raise ValueError(
+                f"n_robots={self.n_robots} is out of range: allowed [1, {capacity}], "
+                f"the most that the nest of a {self.arena_size} m arena holds without "
+                "overlap (raise arena_size for more)"
+            )
+
+    @classmethod
+    def from_kwargs(cls, **kwargs: Any) -> EnvConfig:
+        """Build a config, raising ``TypeError`` that lists the allowed keywords.
+
+        Args:
+            **kwargs: Any subset of the fields of :class:`EnvConfig`.
+
+        Returns:
+            The validated config.
+        """
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(kwargs) - names)
+        if unknown:
+            raise TypeError(
+                f"unknown keyword argument(s) {unknown}; allowed keywords: {sorted(names)}"
+            )
+        return cls(**kwargs)
+
+    def as_kwargs(self) -> dict[str, Any]:
+        """Return the keywords that rebuild this config (for pickling and tables)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @property
+    def ticks_per_second(self) -> int:
+        """Control ticks per simulated second (10, as ARGoS in the study)."""
+        return TICKS_PER_SECOND
+
+
+def keyword_names() -> list[str]:
+    """Return the names of all environment keywords, in declaration order."""
+    return [f.name for f in dataclasses.fields(EnvConfig)]

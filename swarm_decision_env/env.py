@@ -1,0 +1,358 @@
+"""The PettingZoo ParallelEnv of the study's collective decision task."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle, seeding
+from pettingzoo import ParallelEnv
+
+from swarm_decision_env.actions import OPINION_UNDECIDED, SwarmAction, action_space
+from swarm_decision_env.arena import ZONE_NAMES
+from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.metrics import MetricsTracker, avoiding
+from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.world import World
+
+_OPINION_NAMES: tuple[str | None, ...] = (None, "A", "B")
+
+
+@dataclass
+class BatchStep:
+    """The outcome of one tick for all robots, as arrays (see ``step_batch``).
+
+    Attributes:
+        observations: float32, shape (N, D); rows follow ``possible_agents``.
+        rewards: Team reward, the same for every robot.
+        terminated: True when every robot declares the same zone.
+        truncated: True when ``max_cycles`` ticks have passed without that.
+        avoiding: The avoidance predicate of each robot this tick, shape (N,).
+        contact: Physical contact of each robot this tick, shape (N,).
+        conflicts: Cumulative stigmergy conflicts of each robot, shape (N,).
+        opinion: Declared opinions (0 undecided, 1 A, 2 B), shape (N,).
+        zone: Ground-truth zone (0 nest, 1 A, 2 B), shape (N,).
+        position: Ground-truth positions, shape (N, 2).
+        heading: Ground-truth headings in radians, shape (N,).
+        episode: The episode metrics on the last tick, else None.
+    """
+
+    observations: np.ndarray
+    rewards: float
+    terminated: bool
+    truncated: bool
+    avoiding: np.ndarray
+    contact: np.ndarray
+    conflicts: np.ndarray
+    opinion: np.ndarray
+    zone: np.ndarray
+    position: np.ndarray
+    heading: np.ndarray
+    episode: dict[str, Any] | None
+
+
+class SwarmDecisionEnv(ParallelEnv, EzPickle):
+    """## Description
+
+    N Khepera IV robots start in the nest of a 4 m x 4 m arena (zone B, y < -1 |
+    nest | zone A, y > 1) and must agree on the zone whose floor has the larger
+    fill ratio of white tiles, as in Soma et al., "Congestion and Scalability
+    in Robot Swarms: a Study on Collective Decision Making". Robots sense with
+    8 proximity, 8 light and 4 ground sensors, hear the zone beacons, talk over
+    a range-limited radio with a 75-byte packet per tick and share a virtual
+    stigmergy table. The env measures movement congestion (time avoiding
+    collisions, contacts) and communication congestion (stigmergy conflicts,
+    queued radio bytes). One step is one 0.1 s control tick.
+
+    ## Action Space
+
+    Per robot a ``Dict`` (see :mod:`swarm_decision_env.actions`): ``move``
+    Box(-1, 1, (2,)) goal vector in the robot frame times max speed, driven
+    as Buzz ``goto``; ``broadcast`` Discrete(3) (none / tag A / tag B) with
+    ``belief`` Box(0, 1, (1,)); ``put`` MultiBinary(K) with ``put_value``
+    Box(0, 1, (K,)); ``get`` MultiBinary(K); ``opinion`` Discrete(3)
+    (undecided / A / B). Out-of-range values are clipped; NaN or inf raises
+    ``ValueError`` naming the robot.
+
+    ## Observation Space
+
+    Per robot a float32 Box of size 27 + 3 K (33 with the default K = 2):
+
+    | index | field | meaning | min | max |
+    | --- | --- | --- | --- | --- |
+    | 0-7 | proximity | infrared readings, sensor i at i * 45 deg | 0 | 1 |
+    | 8-15 | light | light sensor readings | 0 | 1 |
+    | 16-19 | ground | ground readings, 1 white, 0 black, 0.5 nest | 0 | 1 |
+    | 20-22 | beacon | one-hot: none (nest), zone A, zone B | 0 | 1 |
+    | 23-24 | radio_count | broadcasts heard this tick tagged A, B | 0 | N - 1 |
+    | 25-26 | radio_mean | mean value of those broadcasts | 0 | 1 |
+    | 27-28 | stig_known | replica holds key k | 0 | 1 |
+    | 29-30 | stig_value | replica value of key k | 0 | 1 |
+    | 31-32 | stig_timestamp | replica Lamport timestamp of key k | 0 | 2^31 |
+
+    Use :class:`swarm_decision_env.observation.ObservationLayout` (the env's
+    ``layout`` attribute) to read fields by name. With
+    ``privileged_observations=True`` four more fields follow: x, y, cos, sin.
+
+    ## Rewards
+
+    A team reward, the same for every robot, each tick: ``reward_time``
+    (-0.01) + ``reward_avoidance`` * (robots avoiding) / N +
+    ``reward_conflict`` * (new conflicts) / N + ``reward_radio_byte`` *
+    (bytes sent) / N, plus ``reward_correct`` (+10) on the tick of a correct
+    consensus or ``reward_wrong`` (-10) on a wrong one. The congestion terms
+    default to 0.
+
+    ## Starting State
+
+    Robots are placed without overlap, uniformly in x in [-1.9, 1.9],
+    y in [-0.9, 0.9] (or normally around the nest centre), headings uniform;
+    every opinion undecided, every stigmergy key unknown.
+
+    ## Episode End
+
+    - Termination: every robot declares the same zone (A or B).
+    - Truncation: ``max_cycles`` ticks (60 000 = 6 000 s) pass first.
+
+    ## Arguments
+
+    All keywords of :class:`swarm_decision_env.config.EnvConfig` (name, type,
+    default and meaning are documented there and in ``docs/environment.md``),
+    e.g. ``n_robots`` (int, 20), ``comm_range`` (float, 0.8), ``rho_a``
+    (0.9), ``rho_b`` (0.1), ``floor`` ("bernoulli"), ``tile_size`` (0.1),
+    ``placement`` ("uniform"), ``packet_bytes`` (75), ``packet_loss`` (0.0),
+    ``max_cycles`` (60 000), ``physics_substeps`` (2), ``render_mode`` (None).
+    An unknown keyword is a ``TypeError``, a bad value a ``ValueError`` naming it.
+
+    ## Version History
+
+    - v0: initial release.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10, "name": "swarm_decision_v0"}
+
+    def __init__(self, **kwargs: Any) -> None:
+        """Build the env; see :class:`EnvConfig` for every keyword."""
+        EzPickle.__init__(self, **kwargs)
+        self.config = EnvConfig.from_kwargs(**kwargs)
+        cfg = self.config
+        self.render_mode = cfg.render_mode
+        self.possible_agents = [f"robot_{i}" for i in range(cfg.n_robots)]
+        self.agents: list[str] = []
+        self.layout = ObservationLayout(
+            keys=cfg.stigmergy_keys,
+            n_robots=cfg.n_robots,
+            privileged=cfg.privileged_observations,
+            arena_half=cfg.arena_size / 2.0,
+        )
+        self._np_random, _ = seeding.np_random(None)
+        self.world: World | None = None
+        self.tracker: MetricsTracker | None = None
+        self._renderer: Any = None
+        self._last: BatchStep | None = None
+
+    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
+    def observation_space(self, agent: str) -> spaces.Box:
+        """Return the observation space of ``agent``."""
+        return self.layout.space()
+
+    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
+    def action_space(self, agent: str) -> spaces.Dict:
+        """Return the action space of ``agent``."""
+        return action_space(self.config.stigmergy_keys)
+
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        """Start an episode; ``seed`` fixes placement, floor and packet loss."""
+        batch = self.reset_batch(seed=seed, options=options)
+        return self._obs_dict(batch), self._info_dicts(batch)
+
+    def reset_batch(self, seed: int | None = None, options: dict[str, Any] | None = None) -> BatchStep:
+        """Start an episode and return the first observations as arrays."""
+        if seed is not None:
+            self._np_random, _ = seeding.np_random(seed)
+        self.world = World(self.config, self._np_random)
+        self.tracker = MetricsTracker(
+            self.config.n_robots, self.world.better_zone(), self.config.ticks_per_second
+        )
+        self.agents = list(self.possible_agents)
+        n = self.config.n_robots
+        batch = self._batch(
+            opinions=np.zeros(n, np.int8), rewards=0.0, terminated=False, truncated=False,
+            avoid=avoiding(self.world.readings.proximity), episode=None,
+        )  # fmt: skip
+        self._last = batch
+        if self.render_mode == "human":
+            self.render()
+        return batch
+
+    def step(
+        self, actions: dict[str, Any]
+    ) -> tuple[
+        dict[str, np.ndarray],
+        dict[str, float],
+        dict[str, bool],
+        dict[str, bool],
+        dict[str, dict[str, Any]],
+    ]:
+        """Advance one tick with every live robot's action dict."""
+        if not self.agents:
+            return {}, {}, {}, {}, {}
+        agents = self.agents
+        batch = self.step_batch(SwarmAction.from_dicts(actions, agents))
+        obs = self._obs_dict(batch)
+        infos = self._info_dicts(batch)
+        rewards = dict.fromkeys(agents, batch.rewards)
+        terminations = dict.fromkeys(agents, batch.terminated)
+        truncations = dict.fromkeys(agents, batch.truncated)
+        if batch.terminated or batch.truncated:
+            self.agents = []
+        return obs, rewards, terminations, truncations, infos
+
+    def step_batch(self, action: SwarmAction) -> BatchStep:
+        """Advance one tick with all robots' actions as arrays (no dicts).
+
+        The fast path for vectorised policies: the same tick as :meth:`step`.
+
+        Args:
+            action: One row per robot, in ``possible_agents`` order.
+
+        Returns:
+            The tick's outcome as arrays.
+        """
+        if self.world is None or self.tracker is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.agents:
+            raise RuntimeError("the episode has ended: call reset() to start a new one")
+        cfg = self.config
+        action = action.validated(self.possible_agents, cfg.stigmergy_keys)
+        conflicts_before = int(self.world.replicas.conflicts.sum())
+        readings = self.world.step(action)
+        avoid = avoiding(readings.proximity)
+        consensus = self.tracker.update(avoid, self.world.radio.outbox.bytes, action.opinion)
+        n = cfg.n_robots
+        reward = (
+            cfg.reward_time
+            + cfg.reward_avoidance * float(avoid.sum()) / n
+            + cfg.reward_conflict * (int(self.world.replicas.conflicts.sum()) - conflicts_before) / n
+            + cfg.reward_radio_byte * float(self.world.radio.outbox.bytes.sum()) / n
+        )
+        terminated = consensus != OPINION_UNDECIDED
+        if terminated:
+            reward += cfg.reward_correct if self.tracker.correct() else cfg.reward_wrong
+        truncated = not terminated and self.tracker.ticks >= cfg.max_cycles
+        episode = None
+        if terminated or truncated:
+            episode = self.tracker.summary(self.world.replicas.conflicts).as_dict()
+            self.agents = []
+        batch = self._batch(action.opinion, reward, terminated, truncated, avoid, episode)
+        self._last = batch
+        if self.render_mode == "human":
+            self.render()
+        return batch
+
+    def _batch(
+        self, opinions: np.ndarray, rewards: float, terminated: bool, truncated: bool,
+        avoid: np.ndarray, episode: dict[str, Any] | None,
+    ) -> BatchStep:  # fmt: skip
+        assert self.world is not None
+        world = self.world
+        return BatchStep(
+            observations=self._observe(),
+            rewards=float(rewards),
+            terminated=terminated,
+            truncated=truncated,
+            avoiding=avoid,
+            contact=world.readings.contact,
+            conflicts=world.replicas.conflicts.copy(),
+            opinion=np.asarray(opinions, np.int8).copy(),
+            zone=world.zones(),
+            position=world.positions.copy(),
+            heading=world.headings.copy(),
+            episode=episode,
+        )
+
+    def _observe(self) -> np.ndarray:
+        assert self.world is not None
+        world = self.world
+        r = world.readings
+        s = self.layout.slices
+        obs = np.zeros((self.config.n_robots, self.layout.size), np.float32)
+        obs[:, s["proximity"]] = r.proximity
+        obs[:, s["light"]] = r.light
+        obs[:, s["ground"]] = r.ground
+        obs[np.arange(self.config.n_robots), s["beacon"].start + r.beacon] = 1.0
+        heard = world.radio.heard
+        counts = heard[:, 0::2]
+        obs[:, s["radio_count"]] = counts
+        obs[:, s["radio_mean"]] = np.divide(heard[:, 1::2], counts, out=np.zeros_like(counts), where=counts > 0)
+        rep = world.replicas
+        obs[:, s["stig_known"]] = rep.known
+        obs[:, s["stig_value"]] = np.where(rep.known, rep.value, 0.0)
+        obs[:, s["stig_timestamp"]] = rep.ts
+        if self.config.privileged_observations:
+            pos = world.positions
+            obs[:, s["privileged"]] = np.column_stack([pos, np.cos(world.headings), np.sin(world.headings)])
+        return obs
+
+    def _obs_dict(self, batch: BatchStep) -> dict[str, np.ndarray]:
+        return dict(zip(self.possible_agents, batch.observations, strict=True))
+
+    def _info_dicts(self, batch: BatchStep) -> dict[str, dict[str, Any]]:
+        opinion_names = _OPINION_NAMES
+        zone_names = ZONE_NAMES
+        infos = {
+            agent: {
+                "avoiding": a,
+                "contact": c,
+                "conflicts": k,
+                "opinion": opinion_names[o],
+                "zone": zone_names[z],
+                "position": p,
+                "heading": h,
+            }
+            for agent, a, c, k, o, z, p, h in zip(
+                self.possible_agents,
+                batch.avoiding.tolist(),
+                batch.contact.tolist(),
+                batch.conflicts.tolist(),
+                batch.opinion.tolist(),
+                batch.zone.tolist(),
+                batch.position,
+                batch.heading.tolist(),
+                strict=True,
+            )
+        }
+        if batch.episode is not None:
+            for info in infos.values():
+                info["episode"] = dict(batch.episode)
+        return infos
+
+    def render(self) -> np.ndarray | None:
+        """Draw the arena: ``rgb_array`` returns an image, ``human`` shows a window."""
+        if self.render_mode is None:
+            return None
+        if self.world is None:
+            raise RuntimeError("call reset() before render()")
+        from swarm_decision_env.rendering import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.config, self.render_mode)
+        last = self._last
+        opinions = last.opinion if last is not None else np.zeros(self.config.n_robots, np.int8)
+        return self._renderer.draw(self.world, opinions)
+
+    def close(self) -> None:
+        """Close the render window, if any."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's only random generator."""
+        return self._np_random

@@ -1,0 +1,127 @@
+"""The study's metrics, measured by the env from ground truth.
+
+- ``avoiding``: the study's avoidance predicate on a robot's own proximity
+  readings. The obstacle vector is the mean over the 8 sensors of
+  reading * (cos a, sin a); a robot drives straight only while that vector is
+  shorter than 0.10 and within +-7.5 deg of straight ahead, and is avoiding
+  otherwise. Collision-avoidance time per robot = avoiding ticks / (N * 10) s.
+- ``conflicts``: stigmergy conflicts counted by the receiving robot.
+- Convergence: the first tick at which every robot declares the same zone.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from swarm_decision_env.actions import OPINION_A, OPINION_B, OPINION_UNDECIDED
+from swarm_decision_env.sensors import SENSOR_ANGLES
+
+AVOID_LENGTH = 0.10
+AVOID_ANGLE = math.radians(7.5)
+_COS = np.cos(SENSOR_ANGLES)
+_SIN = np.sin(SENSOR_ANGLES)
+
+
+def obstacle_vector(proximity: np.ndarray) -> np.ndarray:
+    """Return the mean of reading * (cos a, sin a) over the 8 sensors, shape (..., 2)."""
+    p = np.asarray(proximity, np.float64)
+    return np.stack([p @ _COS, p @ _SIN], axis=-1) / 8.0
+
+
+def avoiding(proximity: np.ndarray) -> np.ndarray:
+    """Apply the study's avoidance predicate to proximity readings of shape (..., 8)."""
+    v = obstacle_vector(proximity)
+    length = np.hypot(v[..., 0], v[..., 1])
+    angle = np.arctan2(v[..., 1], v[..., 0])
+    return (length >= AVOID_LENGTH) | (np.abs(angle) > AVOID_ANGLE)
+
+
+def consensus_of(opinions: np.ndarray) -> int:
+    """Return OPINION_A or OPINION_B if every robot declares it, else OPINION_UNDECIDED."""
+    first = int(opinions[0])
+    if first != OPINION_UNDECIDED and bool(np.all(opinions == first)):
+        return first
+    return OPINION_UNDECIDED
+
+
+@dataclass
+class EpisodeMetrics:
+    """The ``episode`` info of the last tick: the study's headline metrics.
+
+    Attributes:
+        converged: Whether every robot declared the same zone before the limit.
+        consensus: "A", "B" or None.
+        correct: Whether the consensus is the zone with the higher fill ratio.
+        convergence_time_s: Simulated seconds to consensus (None if none).
+        collision_time_per_robot_s: Avoiding ticks / (N * 10).
+        conflicts_per_robot: Stigmergy conflicts / N.
+        ticks: Ticks simulated.
+        bytes_per_robot: Radio bytes sent / N.
+    """
+
+    converged: bool
+    consensus: str | None
+    correct: bool
+    convergence_time_s: float | None
+    collision_time_per_robot_s: float
+    conflicts_per_robot: float
+    ticks: int
+    bytes_per_robot: float
+
+    def as_dict(self) -> dict[str, Any]:
+        """Return the metrics as a plain dict."""
+        return asdict(self)
+
+
+class MetricsTracker:
+    """Accumulates the per-tick measurements of one episode.
+
+    Args:
+        n: Number of robots.
+        better: The better zone (OPINION_A or OPINION_B), or OPINION_UNDECIDED
+            if both zones have the same fill ratio (then any consensus counts).
+        ticks_per_second: Control ticks per simulated second.
+    """
+
+    def __init__(self, n: int, better: int, ticks_per_second: int) -> None:
+        """Start an episode with every counter at zero."""
+        self.n = n
+        self.better = better
+        self.tps = ticks_per_second
+        self.avoid_ticks = np.zeros(n, np.int64)
+        self.bytes_sent = np.zeros(n, np.int64)
+        self.ticks = 0
+        self.consensus = OPINION_UNDECIDED
+
+    def update(self, avoiding_now: np.ndarray, bytes_now: np.ndarray, opinions: np.ndarray) -> int:
+        """Record one tick; return the consensus reached this tick (or undecided)."""
+        self.ticks += 1
+        self.avoid_ticks += avoiding_now
+        self.bytes_sent += bytes_now
+        self.consensus = consensus_of(opinions)
+        return self.consensus
+
+    def correct(self) -> bool:
+        """Whether the current consensus is the better zone."""
+        if self.consensus == OPINION_UNDECIDED:
+            return False
+        return self.better == OPINION_UNDECIDED or self.consensus == self.better
+
+    def summary(self, conflicts: np.ndarray) -> EpisodeMetrics:
+        """Return the episode metrics so far."""
+        converged = self.consensus != OPINION_UNDECIDED
+        name = {OPINION_A: "A", OPINION_B: "B"}.get(self.consensus)
+        return EpisodeMetrics(
+            converged=converged,
+            consensus=name,
+            correct=self.correct(),
+            convergence_time_s=self.ticks / self.tps if converged else None,
+            collision_time_per_robot_s=float(self.avoid_ticks.sum()) / (self.n * self.tps),
+            conflicts_per_robot=float(conflicts.sum()) / self.n,
+            ticks=self.ticks,
+            bytes_per_robot=float(self.bytes_sent.sum()) / self.n,
+        )

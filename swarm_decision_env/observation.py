@@ -1,0 +1,101 @@
+"""Layout of a robot's observation vector: named fields, never magic slices.
+
+A robot's observation is one float32 vector. :class:`ObservationLayout` names
+its fields; read them with ``layout.field(obs, "proximity")`` (works on one
+robot's vector or on a stacked (N, D) array) or with the slices in
+``layout.slices``. The fields, in order:
+
+| field | size | meaning | low | high |
+| --- | --- | --- | --- | --- |
+| proximity | 8 | infrared readings, sensor i at i * 45 deg | 0 | 1 |
+| light | 8 | light readings, same ring | 0 | 1 |
+| ground | 4 | ground readings (1 white, 0 black, 0.5 nest grey) | 0 | 1 |
+| beacon | 3 | one-hot: no beacon (nest), zone A, zone B | 0 | 1 |
+| radio_count | 2 | belief broadcasts heard this tick tagged A, B | 0 | N - 1 |
+| radio_mean | 2 | mean value of those broadcasts (0 if none) | 0 | 1 |
+| stig_known | K | the replica holds key k | 0 | 1 |
+| stig_value | K | the replica's value for key k (0 if unknown) | 0 | 1 |
+| stig_timestamp | K | the replica's Lamport timestamp for key k | 0 | 2^31 |
+| privileged | 4 | only with ``privileged_observations``: x, y, cos, sin | -half | half |
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from gymnasium import spaces
+
+STIG_TIMESTAMP_BOUND = float(2**31)
+
+
+@dataclass(frozen=True)
+class ObservationLayout:
+    """Names and bounds of the observation fields for one configuration.
+
+    Attributes:
+        keys: Number of stigmergy keys K.
+        n_robots: Swarm size (bounds the radio counts).
+        privileged: Whether the privileged ground-truth fields are present.
+        arena_half: Half the arena side (bounds the privileged position).
+    """
+
+    keys: int
+    n_robots: int
+    privileged: bool = False
+    arena_half: float = 2.0
+
+    @property
+    def sizes(self) -> dict[str, int]:
+        """Field name to width, in vector order."""
+        sizes = {
+            "proximity": 8,
+            "light": 8,
+            "ground": 4,
+            "beacon": 3,
+            "radio_count": 2,
+            "radio_mean": 2,
+            "stig_known": self.keys,
+            "stig_value": self.keys,
+            "stig_timestamp": self.keys,
+        }
+        if self.privileged:
+            sizes["privileged"] = 4
+        return sizes
+
+    @property
+    def slices(self) -> dict[str, slice]:
+        """Field name to slice of the observation vector."""
+        out: dict[str, slice] = {}
+        start = 0
+        for name, size in self.sizes.items():
+            out[name] = slice(start, start + size)
+            start += size
+        return out
+
+    @property
+    def size(self) -> int:
+        """Length of the observation vector."""
+        return sum(self.sizes.values())
+
+    def field(self, obs: np.ndarray, name: str) -> np.ndarray:
+        """Return field ``name`` of one observation (D,) or of a stack (N, D)."""
+        return obs[..., self.slices[name]]
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return the documented (low, high) bounds, float32, shape (D,)."""
+        low = np.zeros(self.size, np.float32)
+        high = np.ones(self.size, np.float32)
+        s = self.slices
+        high[s["radio_count"]] = max(self.n_robots - 1, 0)
+        high[s["stig_timestamp"]] = STIG_TIMESTAMP_BOUND
+        if self.privileged:
+            p = s["privileged"]
+            low[p] = [-self.arena_half, -self.arena_half, -1.0, -1.0]
+            high[p] = [self.arena_half, self.arena_half, 1.0, 1.0]
+        return low, high
+
+    def space(self) -> spaces.Box:
+        """Build the observation space of one robot."""
+        low, high = self.bounds()
+        return spaces.Box(low, high, dtype=np.float32)

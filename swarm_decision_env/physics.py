@@ -1,0 +1,137 @@
+"""Rigid-body physics of the swarm, on pymunk (Chipmunk, as ARGoS's 2D engine).
+
+Each Khepera IV is a dynamic circle dragged by a kinematic control body
+through a pivot joint (max force 1.5 N) and a gear joint (max torque 1.5 N m),
+both with max bias 0, exactly as ARGoS's ``dynamics2d`` differential steering
+model: every tick the control body gets the linear and angular velocity of the
+wheels, and the solver lets the robot follow it unless something pushes back.
+Walls are static segments at +-half. All per-robot data goes through
+``pymunk.batch`` so that no per-robot Python loop runs per tick.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pymunk
+import pymunk.batch as batch
+
+from swarm_decision_env.config import ROBOT_MASS, ROBOT_RADIUS
+
+JOINT_MAX_FORCE = 1.5
+JOINT_MAX_TORQUE = 1.5
+SOLVER_ITERATIONS = 10
+_STATE_FIELDS = batch.BodyFields.POSITION | batch.BodyFields.ANGLE
+_VELOCITY_FIELDS = batch.BodyFields.VELOCITY | batch.BodyFields.ANGULAR_VELOCITY
+_ALL_FIELDS = _STATE_FIELDS | _VELOCITY_FIELDS
+
+
+class SwarmPhysics:
+    """A pymunk world of N robots in a walled square arena.
+
+    Args:
+        positions: Start positions, shape (N, 2).
+        headings: Start headings in radians, shape (N,).
+        half: Half the arena side (walls at +-half).
+        substeps: Chipmunk steps per 0.1 s control tick.
+    """
+
+    def __init__(
+        self, positions: np.ndarray, headings: np.ndarray, half: float, substeps: int
+    ) -> None:
+        """Build a fresh space (one per episode, as Pistonball does)."""
+        n = positions.shape[0]
+        self.n = n
+        self.substeps = substeps
+        self.dt = 0.1 / substeps
+        self.space = pymunk.Space(threaded=False)
+        self.space.iterations = SOLVER_ITERATIONS
+        moment = pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS)
+        robots: list[pymunk.Body] = []
+        controls: list[pymunk.Body] = []
+        for (x, y), angle in zip(positions.tolist(), headings.tolist(), strict=True):
+            body = pymunk.Body(ROBOT_MASS, moment)
+            body.position = (x, y)
+            body.angle = angle
+            shape = pymunk.Circle(body, ROBOT_RADIUS)
+            shape.friction = 0.0
+            shape.elasticity = 0.0
+            control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            control.position = (x, y)
+            control.angle = angle
+            pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
+            pivot.max_bias = 0.0
+            pivot.max_force = JOINT_MAX_FORCE
+            gear = pymunk.GearJoint(control, body, 0.0, 1.0)
+            gear.max_bias = 0.0
+            gear.max_force = JOINT_MAX_TORQUE
+            self.space.add(body, shape, control, pivot, gear)
+            robots.append(body)
+            controls.append(control)
+        corners = [(-half, -half), (half, -half), (half, half), (-half, half)]
+        for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
+            wall = pymunk.Segment(self.space.static_body, a, b, 0.0)
+            wall.friction = 0.0
+            self.space.add(wall)
+        # Record order of the batch API follows the space's own body order.
+        ids = self._body_ids()
+        row = {body_id: i for i, body_id in enumerate(ids)}
+        self._robot_rows = np.array([row[b.id] for b in robots], np.intp)
+        self._control_rows = np.array([row[c.id] for c in controls], np.intp)
+        self._n_records = len(ids)
+        self._bodies = robots + controls  # keep the Python objects alive
+        self._state = batch.Buffer()
+        layout = batch.get_body_layout(_ALL_FIELDS)
+        self._stride = layout.float_stride
+        p0, _ = layout[batch.BodyFields.POSITION]
+        v0, _ = layout[batch.BodyFields.VELOCITY]
+        w0, _ = layout[batch.BodyFields.ANGULAR_VELOCITY]
+        self._pos_cols = np.array([p0, p0 + 1], np.intp)
+        self._angle_col = layout[batch.BodyFields.ANGLE][0]
+        self._vel_cols = np.array([v0, v0 + 1, w0], np.intp)
+        vel_layout = batch.get_body_layout(_VELOCITY_FIELDS)
+        # Columns (vx, vy, w) reordered into the velocity layout's packing order.
+        order = np.empty(vel_layout.float_stride, np.intp)
+        v0, _ = vel_layout[batch.BodyFields.VELOCITY]
+        w0, _ = vel_layout[batch.BodyFields.ANGULAR_VELOCITY]
+        order[[v0, v0 + 1, w0]] = [0, 1, 2]
+        self._vel_order = order
+        self._vel_buffer = batch.Buffer()
+        self.positions = np.empty((n, 2))
+        self.headings = np.empty(n)
+        self._vel_records = np.empty((self._n_records, 3))
+        self._read_state()
+
+    def _body_ids(self) -> list[int]:
+        buf = batch.Buffer()
+        batch.get_space_bodies(self.space, batch.BodyFields.BODY_ID, buf)
+        return list(memoryview(buf.int_buf()).cast("P"))
+
+    def step(self, forward: np.ndarray, turn: np.ndarray) -> None:
+        """Drive every robot for one 0.1 s tick.
+
+        Args:
+            forward: Forward speed of each robot in m/s, shape (N,).
+            turn: Turn rate of each robot in rad/s, shape (N,).
+        """
+        # The set call writes every body; the robots get back their own velocities.
+        vel = self._vel_records
+        rows = self._control_rows
+        vel[rows, 0] = forward * np.cos(self.headings)
+        vel[rows, 1] = forward * np.sin(self.headings)
+        vel[rows, 2] = turn
+        self._vel_buffer.set_float_buf(vel[:, self._vel_order].ravel())
+        batch.set_space_bodies(self.space, _VELOCITY_FIELDS, self._vel_buffer)
+        for _ in range(self.substeps):
+            self.space.step(self.dt)
+        self._read_state()
+
+    def _read_state(self) -> None:
+        self._state.clear()
+        batch.get_space_bodies(self.space, _ALL_FIELDS, self._state)
+        rec = np.frombuffer(self._state.float_buf(), np.float64).reshape(
+            self._n_records, self._stride
+        )
+        robots = rec[self._robot_rows]
+        self.positions = robots[:, self._pos_cols]
+        self.headings = robots[:, self._angle_col]
+        self._vel_records = rec[:, self._vel_cols]

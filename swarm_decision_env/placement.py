@@ -1,0 +1,103 @@
+"""Initial placement of the robots in the nest, without overlap.
+
+Robot centres are drawn in the nest box x in [-half + 0.1, half - 0.1],
+y in [-edge + 0.1, edge - 0.1] (the study: x in [-1.9, 1.9], y in [-0.9, 0.9]),
+uniformly or from a normal distribution around the nest centre truncated to
+that box, each heading uniform. Overlapping draws are rejected; when random
+sequential rejection stalls near the jamming density the remaining robots
+take random free sites of a hexagonal lattice, so every N up to
+:func:`nest_capacity` can be placed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from swarm_decision_env.config import ROBOT_RADIUS
+
+MARGIN = 0.1  # distance between the placement box and the zone edges / walls
+GAP = 0.002  # minimum free distance between two robots at placement
+_MAX_TRIES = 200
+
+
+def _box(arena_size: float) -> tuple[float, float]:
+    half = arena_size / 2.0
+    return half - MARGIN, half / 2.0 - MARGIN
+
+
+def _lattice(arena_size: float) -> np.ndarray:
+    hx, hy = _box(arena_size)
+    d = 2.0 * ROBOT_RADIUS + GAP
+    dy = d * math.sqrt(3.0) / 2.0
+    rows = int(math.floor(2.0 * hy / dy)) + 1
+    sites = []
+    for r in range(rows):
+        offset = 0.0 if r % 2 == 0 else d / 2.0
+        xs = np.arange(-hx + offset, hx + 1e-9, d)
+        sites.append(np.stack([xs, np.full_like(xs, -hy + r * dy)], axis=1))
+    return np.concatenate(sites)
+
+
+def nest_capacity(arena_size: float) -> int:
+    """Return the most robots the nest of an arena holds without overlap.
+
+    Args:
+        arena_size: Side of the square arena in metres.
+
+    Returns:
+        The number of sites of a hexagonal packing of the placement box.
+    """
+    return int(_lattice(arena_size).shape[0])
+
+
+def place_robots(
+    n: int, arena_size: float, mode: str, std: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """Draw non-overlapping start positions and headings.
+
+    Args:
+        n: Number of robots.
+        arena_size: Side of the arena in metres.
+        mode: ``"uniform"`` or ``"normal"``.
+        std: Standard deviation of the normal placement.
+        rng: The env's generator; the only source of randomness.
+
+    Returns:
+        Positions of shape (n, 2) and headings of shape (n,), in radians.
+    """
+    hx, hy = _box(arena_size)
+    min_d2 = (2.0 * ROBOT_RADIUS + GAP) ** 2
+    placed = np.empty((n, 2))
+    count = 0
+    for _ in range(_MAX_TRIES):
+        if count == n:
+            break
+        batch = 4 * (n - count) + 16
+        if mode == "uniform":
+            cand = rng.uniform((-hx, -hy), (hx, hy), size=(batch, 2))
+        else:
+            cand = rng.normal(0.0, std, size=(batch, 2))
+            cand = cand[(np.abs(cand[:, 0]) <= hx) & (np.abs(cand[:, 1]) <= hy)]
+        for p in cand:
+            if count == n:
+                break
+            if count and np.min(np.sum((placed[:count] - p) ** 2, axis=1)) < min_d2:
+                continue
+            placed[count] = p
+            count += 1
+    if count < n:
+        sites = _lattice(arena_size)
+        rng.shuffle(sites)
+        for p in sites:
+            if count == n:
+                break
+            if count and np.min(np.sum((placed[:count] - p) ** 2, axis=1)) < min_d2:
+                continue
+            placed[count] = p
+            count += 1
+    if count < n:  # only reachable if the lattice is blocked by earlier draws
+        placed = _lattice(arena_size)[rng.permutation(nest_capacity(arena_size))[:n]]
+    headings = rng.uniform(-math.pi, math.pi, size=n)
+    return placed, headings

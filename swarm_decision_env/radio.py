@@ -1,0 +1,183 @@
+"""Range-limited radio with a per-robot packet budget, as Buzz on ARGoS.
+
+Every tick each robot sends at most one packet of ``packet_bytes`` (75 B in
+the study). Its out-queue holds at most one belief broadcast and one
+stigmergy message per key; the packet takes them in Buzz's priority order,
+broadcast first, then stigmergy PUTs, then QUERYs (each by key), and stops at
+the first message that does not fit: the rest wait for the next tick. This
+is where communication congestion comes from.
+
+Message sizes follow Buzz's serialisation (a float 9 B, an int 5 B, a string
+3 B + its length): a belief broadcast {id, belief, zone} with its topic and
+headers takes 68 B, a stigmergy PUT or QUERY (key, value, timestamp, writer,
+headers) 31 B, so a packet carries one broadcast or two stigmergy messages.
+
+A receiver hears a packet when it is within the sender's range (no
+occlusion); with ``packet_loss`` > 0 each (sender, receiver) packet is lost
+independently. Receivers process packets in increasing sender id.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit
+
+from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas, receive
+
+BROADCAST_BYTES = 68
+STIGMERGY_BYTES = 31
+MAX_MESSAGE_BYTES = max(BROADCAST_BYTES, STIGMERGY_BYTES)
+
+TAG_NONE = 0
+TAG_A = 1
+TAG_B = 2
+
+
+class Outbox:
+    """What each robot sent in one tick (the snapshot receivers read)."""
+
+    def __init__(self, n: int, keys: int) -> None:
+        """Allocate the arrays for ``n`` robots and ``keys`` stigmergy keys."""
+        self.bc_tag = np.zeros(n, np.int8)
+        self.bc_value = np.zeros(n, np.float64)
+        self.st_type = np.zeros((n, keys), np.int8)
+        self.st_value = np.zeros((n, keys), np.float64)
+        self.st_ts = np.zeros((n, keys), np.int64)
+        self.st_writer = np.zeros((n, keys), np.int64)
+        self.bytes = np.zeros(n, np.int64)
+
+
+@njit(cache=True)
+def _fill_packets(
+    budget: int, bc_pending: np.ndarray, bc_tag: np.ndarray, bc_value: np.ndarray,
+    q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
+    o_tag: np.ndarray, o_value: np.ndarray, o_type: np.ndarray, o_svalue: np.ndarray,
+    o_ts: np.ndarray, o_writer: np.ndarray, o_bytes: np.ndarray,
+) -> None:  # fmt: skip
+    n, keys = q_type.shape
+    for i in range(n):
+        left = budget
+        full = False
+        o_tag[i] = TAG_NONE
+        if bc_pending[i]:
+            if BROADCAST_BYTES <= left:
+                o_tag[i] = bc_tag[i]
+                o_value[i] = bc_value[i]
+                bc_pending[i] = False
+                left -= BROADCAST_BYTES
+            else:
+                full = True
+        for k in range(keys):
+            o_type[i, k] = MSG_NONE
+        for kind in (MSG_PUT, MSG_QUERY):
+            for k in range(keys):
+                if full or q_type[i, k] != kind:
+                    continue
+                if STIGMERGY_BYTES > left:
+                    full = True
+                    continue
+                o_type[i, k] = kind
+                o_svalue[i, k] = q_value[i, k]
+                o_ts[i, k] = q_ts[i, k]
+                o_writer[i, k] = q_writer[i, k]
+                q_type[i, k] = MSG_NONE
+                left -= STIGMERGY_BYTES
+        o_bytes[i] = budget - left
+
+
+@njit(cache=True)
+def _deliver(
+    indptr: np.ndarray, indices: np.ndarray, lost: np.ndarray,
+    o_tag: np.ndarray, o_value: np.ndarray, o_type: np.ndarray, o_svalue: np.ndarray,
+    o_ts: np.ndarray, o_writer: np.ndarray,
+    known: np.ndarray, lvalue: np.ndarray, lts: np.ndarray, lwriter: np.ndarray,
+    conflicts: np.ndarray,
+    q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
+    heard: np.ndarray, handler: Callable[..., bool],
+) -> None:  # fmt: skip
+    n, keys = o_type.shape
+    for r in range(n):
+        heard[r, :] = 0.0
+        for s_idx in range(indptr[r], indptr[r + 1]):
+            if lost[s_idx]:
+                continue
+            s = indices[s_idx]
+            tag = o_tag[s]
+            if tag != TAG_NONE:
+                heard[r, 2 * (tag - 1)] += 1.0
+                heard[r, 2 * (tag - 1) + 1] += o_value[s]
+            for kind in (MSG_PUT, MSG_QUERY):
+                for k in range(keys):
+                    if o_type[s, k] == kind:
+                        receive(
+                            r, k, kind, o_svalue[s, k], o_ts[s, k], o_writer[s, k],
+                            known, lvalue, lts, lwriter, conflicts,
+                            q_type, q_value, q_ts, q_writer, handler,
+                        )  # fmt: skip
+
+
+class Radio:
+    """The swarm's radio: broadcast slots, packets and delivery.
+
+    Args:
+        n: Number of robots.
+        keys: Number of stigmergy keys.
+        packet_bytes: Packet budget per robot per tick.
+        packet_loss: Probability that one sender-to-receiver packet is lost.
+        handler: Conflict handler (a numba function) for the stigmergy.
+    """
+
+    def __init__(
+        self, n: int, keys: int, packet_bytes: int, packet_loss: float,
+        handler: Callable[..., bool],
+    ) -> None:  # fmt: skip
+        """Start with empty queues."""
+        self.packet_bytes = packet_bytes
+        self.packet_loss = packet_loss
+        self.handler = handler
+        self.bc_pending = np.zeros(n, np.bool_)
+        self.bc_tag = np.zeros(n, np.int8)
+        self.bc_value = np.zeros(n, np.float64)
+        self.outbox = Outbox(n, keys)
+        self.heard = np.zeros((n, 4), np.float64)  # count A, sum A, count B, sum B
+        self.links: tuple[np.ndarray, np.ndarray] = (np.zeros(n + 1, np.int64), np.zeros(0, np.int64))
+
+    def queue_broadcasts(self, tags: np.ndarray, values: np.ndarray) -> None:
+        """Queue one belief broadcast per robot whose tag is not TAG_NONE (latest wins)."""
+        mask = tags != TAG_NONE
+        self.bc_pending[mask] = True
+        self.bc_tag[mask] = tags[mask]
+        self.bc_value[mask] = values[mask]
+
+    def exchange(
+        self, indptr: np.ndarray, indices: np.ndarray, replicas: Replicas,
+        rng: np.random.Generator,
+    ) -> None:  # fmt: skip
+        """Send one packet per robot and deliver it to the robots in range.
+
+        Args:
+            indptr: CSR row pointers of the robots within radio range.
+            indices: CSR neighbour ids.
+            replicas: The stigmergy replicas (updated in place).
+            rng: The env's generator (packet loss).
+        """
+        o = self.outbox
+        q = replicas
+        _fill_packets(
+            self.packet_bytes, self.bc_pending, self.bc_tag, self.bc_value,
+            q.q_type, q.q_value, q.q_ts, q.q_writer,
+            o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer, o.bytes,
+        )  # fmt: skip
+        if self.packet_loss > 0.0:
+            lost = rng.random(indices.shape[0]) < self.packet_loss
+        else:
+            lost = np.zeros(indices.shape[0], np.bool_)
+        self.links = (indptr, indices)
+        _deliver(
+            indptr, indices, lost,
+            o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer,
+            q.known, q.value, q.ts, q.writer, q.conflicts,
+            q.q_type, q.q_value, q.q_ts, q.q_writer, self.heard, self.handler,
+        )  # fmt: skip

@@ -1,0 +1,151 @@
+"""Virtual stigmergy (Pinciroli et al. 2016), the robots' replicated table.
+
+Each robot holds a replica with, per key, an entry (value, Lamport timestamp,
+writer id). The protocol (DESIGN.md section 3):
+
+- ``put(k, v)``: timestamp + 1 (1 for a new key), writer = self, queue a PUT.
+- ``get(k)``: the value is the local one (it is in the observation); a QUERY
+  carrying the local entry is queued (timestamp 0 if the key is unknown).
+- PUT received: unknown or older locally -> store and re-broadcast; newer
+  locally -> ignore; same timestamp, different writer -> a conflict: the
+  handler picks the entry to keep, the conflict is counted at the receiver,
+  the result is stored and re-broadcast.
+- QUERY received: newer locally -> reply with a PUT of the local entry; older
+  or unknown locally -> store and re-broadcast; equal with a different writer
+  -> a conflict, as above.
+
+Re-broadcasts and replies are queued and leave with the next packet, so
+information travels one hop per tick. Queueing keeps one message per key and
+robot: a new one replaces the queued one unless the queued one carries a
+strictly newer entry (or, for a get's QUERY, the same entry).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit
+
+MSG_NONE = 0
+MSG_PUT = 1
+MSG_QUERY = 2
+
+
+@njit(cache=True)
+def keep_larger_value(local_value: float, local_writer: int, value: float, writer: int) -> bool:
+    """Study's conflict handler: keep the incoming entry if its value is larger."""
+    return value > local_value
+
+
+@njit(cache=True)
+def keep_smaller_value(local_value: float, local_writer: int, value: float, writer: int) -> bool:
+    """Alternative conflict handler: keep the incoming entry if its value is smaller."""
+    return value < local_value
+
+
+CONFLICT_HANDLERS: dict[str, Callable[..., bool]] = {
+    "max_value": keep_larger_value,
+    "min_value": keep_smaller_value,
+}
+
+
+class Replicas:
+    """Every robot's replica of the table and its stigmergy out-queue.
+
+    Args:
+        n: Number of robots.
+        keys: Number of keys.
+    """
+
+    def __init__(self, n: int, keys: int) -> None:
+        """Start with every key unknown and nothing queued."""
+        self.known = np.zeros((n, keys), np.bool_)
+        self.value = np.zeros((n, keys), np.float64)
+        self.ts = np.zeros((n, keys), np.int64)
+        self.writer = np.full((n, keys), -1, np.int64)
+        self.conflicts = np.zeros(n, np.int64)
+        self.q_type = np.zeros((n, keys), np.int8)
+        self.q_value = np.zeros((n, keys), np.float64)
+        self.q_ts = np.zeros((n, keys), np.int64)
+        self.q_writer = np.full((n, keys), -1, np.int64)
+        self._ids = np.broadcast_to(np.arange(n, dtype=np.int64)[:, None], (n, keys))
+
+    def put(self, mask: np.ndarray, values: np.ndarray) -> None:
+        """Apply the local puts of one tick and queue their PUT messages.
+
+        Args:
+            mask: Which (robot, key) pairs put, shape (N, K), bool.
+            values: The values put, shape (N, K).
+        """
+        if not mask.any():
+            return
+        self.ts[mask] = np.where(self.known[mask], self.ts[mask] + 1, 1)
+        self.value[mask] = values[mask]
+        self.writer[mask] = self._ids[mask]
+        self.known[mask] = True
+        self.q_type[mask] = MSG_PUT
+        self.q_value[mask] = self.value[mask]
+        self.q_ts[mask] = self.ts[mask]
+        self.q_writer[mask] = self.writer[mask]
+
+    def get(self, mask: np.ndarray) -> None:
+        """Queue the QUERY messages of one tick's gets.
+
+        Args:
+            mask: Which (robot, key) pairs get, shape (N, K), bool.
+        """
+        if not mask.any():
+            return
+        local_ts = np.where(self.known, self.ts, 0)
+        mask = mask & ~((self.q_type != MSG_NONE) & (self.q_ts >= local_ts))
+        self.q_type[mask] = MSG_QUERY
+        self.q_value[mask] = self.value[mask]
+        self.q_ts[mask] = local_ts[mask]
+        self.q_writer[mask] = self.writer[mask]
+
+
+@njit(cache=True, inline="always")
+def _queue_put(
+    r: int, k: int, value: float, ts: int, writer: int,
+    q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
+) -> None:  # fmt: skip
+    if q_type[r, k] != MSG_NONE and q_ts[r, k] > ts:
+        return
+    q_type[r, k] = MSG_PUT
+    q_value[r, k] = value
+    q_ts[r, k] = ts
+    q_writer[r, k] = writer
+
+
+@njit(cache=True)
+def receive(
+    r: int, k: int, kind: int, value: float, ts: int, writer: int,
+    known: np.ndarray, lvalue: np.ndarray, lts: np.ndarray, lwriter: np.ndarray,
+    conflicts: np.ndarray,
+    q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
+    handler: Callable[..., bool],
+) -> None:  # fmt: skip
+    """Process one received stigmergy message at robot ``r`` for key ``k``."""
+    have = known[r, k]
+    mine = lts[r, k] if have else 0
+    if kind == MSG_QUERY and ts == 0:  # the sender does not know the key yet
+        if have:
+            _queue_put(r, k, lvalue[r, k], mine, lwriter[r, k], q_type, q_value, q_ts, q_writer)
+        return
+    if have and mine > ts:
+        if kind == MSG_QUERY:  # reply with the newer local entry
+            _queue_put(r, k, lvalue[r, k], mine, lwriter[r, k], q_type, q_value, q_ts, q_writer)
+        return
+    if have and mine == ts:
+        if lwriter[r, k] == writer:
+            return
+        conflicts[r] += 1
+        if not handler(lvalue[r, k], lwriter[r, k], value, writer):
+            value = lvalue[r, k]
+            writer = lwriter[r, k]
+    known[r, k] = True
+    lvalue[r, k] = value
+    lts[r, k] = ts
+    lwriter[r, k] = writer
+    _queue_put(r, k, value, ts, writer, q_type, q_value, q_ts, q_writer)

@@ -1,0 +1,132 @@
+"""The simulator core: physics, sensors, radio and stigmergy, with no task logic.
+
+:class:`World` advances the robots' world by one 0.1 s tick given all robots'
+actions, and reads every robot's sensors. It knows nothing of rewards,
+termination or agent names; :mod:`swarm_decision_env.env` adds those.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.arena import ZONE_A, ZONE_B, Arena, Floor
+from swarm_decision_env.config import WHEEL_DISTANCE, EnvConfig
+from swarm_decision_env.drive import body_velocity, wheel_speeds
+from swarm_decision_env.neighbors import neighbour_lists
+from swarm_decision_env.physics import SwarmPhysics
+from swarm_decision_env.placement import place_robots
+from swarm_decision_env.radio import Radio
+from swarm_decision_env.sensors import (
+    beacon_heard,
+    ground_points,
+    light_readings,
+    proximity_and_contact,
+)
+from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, Replicas
+
+
+@dataclass
+class Readings:
+    """Every robot's sensor readings after a tick.
+
+    Attributes:
+        proximity: Infrared readings, shape (N, 8).
+        light: Light readings, shape (N, 8).
+        ground: Ground readings, shape (N, 4).
+        beacon: Zone of the beacon heard (0 none, 1 A, 2 B), shape (N,).
+        contact: Physical contact with a robot or a wall, shape (N,).
+    """
+
+    proximity: np.ndarray
+    light: np.ndarray
+    ground: np.ndarray
+    beacon: np.ndarray
+    contact: np.ndarray
+
+
+class World:
+    """One episode's world.
+
+    Args:
+        config: The validated env config.
+        rng: The env's generator: placement, floor, packet loss all draw from it.
+    """
+
+    def __init__(self, config: EnvConfig, rng: np.random.Generator) -> None:
+        """Place the robots and build the physics, radio and replicas."""
+        self.config = config
+        self.rng = rng
+        self.arena = Arena.from_config(config)
+        self.floor = Floor(config, self.arena)
+        self.floor.reset(rng)
+        n = config.n_robots
+        positions, headings = place_robots(
+            n, config.arena_size, config.placement, config.placement_std, rng
+        )
+        self.physics = SwarmPhysics(positions, headings, self.arena.half, config.physics_substeps)
+        handler = config.conflict_handler
+        if isinstance(handler, str):
+            handler = CONFLICT_HANDLERS[handler]
+        self.replicas = Replicas(n, config.stigmergy_keys)
+        self.radio = Radio(n, config.stigmergy_keys, config.packet_bytes, config.packet_loss, handler)
+        self.turning = np.zeros(n, np.int8)
+        self.readings = self.sense()
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Ground-truth robot centres, shape (N, 2)."""
+        return self.physics.positions
+
+    @property
+    def headings(self) -> np.ndarray:
+        """Ground-truth robot headings in radians, shape (N,)."""
+        return self.physics.headings
+
+    def zones(self) -> np.ndarray:
+        """Ground-truth zone of each robot (0 nest, 1 A, 2 B)."""
+        return self.arena.zone_of(self.physics.positions)
+
+    def step(self, action: SwarmAction) -> Readings:
+        """Advance one tick: local stigmergy ops, motion, radio, then sensing.
+
+        Args:
+            action: Validated actions of all robots.
+
+        Returns:
+            The sensor readings after the tick.
+        """
+        cfg = self.config
+        self.replicas.put(action.put, action.put_value)
+        self.replicas.get(action.get)
+        self.radio.queue_broadcasts(action.broadcast, action.belief)
+        left, right = wheel_speeds(action.move * cfg.max_speed, self.turning, cfg.max_speed)
+        forward, turn = body_velocity(left, right, WHEEL_DISTANCE)
+        self.physics.step(forward, turn)
+        indptr, indices = neighbour_lists(self.physics.positions, cfg.comm_range, self.arena.half)
+        self.radio.exchange(indptr, indices, self.replicas, self.rng)
+        self.readings = self.sense()
+        return self.readings
+
+    def sense(self) -> Readings:
+        """Read every robot's sensors at the current state."""
+        pos = self.physics.positions
+        heading = self.physics.headings
+        proximity, contact = proximity_and_contact(pos, heading, self.arena.half)
+        return Readings(
+            proximity=proximity,
+            light=light_readings(pos, heading, self.arena.light),
+            ground=self.floor.read(ground_points(pos, heading), self.rng),
+            beacon=beacon_heard(pos, self.arena),
+            contact=contact,
+        )
+
+    def better_zone(self) -> int:
+        """The zone with the higher fill ratio (ZONE_A / ZONE_B), 0 if equal."""
+        if self.config.rho_a > self.config.rho_b:
+            return ZONE_A
+        if self.config.rho_b > self.config.rho_a:
+            return ZONE_B
+        return 0

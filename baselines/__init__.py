@@ -1,1 +1,13 @@
-"""Scripted baselines."""
+"""Scripted baselines of the study and the one policy interface they share.
+
+Installed as ``swarm_decision_env.baselines``: ``make(name, **params)`` builds
+a policy, ``run_episode(name_or_policy, seed=..., **env_kwargs)`` evaluates it.
+"""
+
+from __future__ import annotations
+
+from swarm_decision_env.baselines.evaluate import EpisodeResult, run_episode
+from swarm_decision_env.baselines.policy import RandomPolicy, SwarmPolicy
+from swarm_decision_env.baselines.registry import make, names, register
+
+__all__ = ["EpisodeResult", "RandomPolicy", "SwarmPolicy", "make", "names", "register", "run_episode"]

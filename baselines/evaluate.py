@@ -1,0 +1,113 @@
+"""Run one episode of a policy and return the study's metrics.
+
+``run_episode("division_of_labor", seed=0, n_robots=24, comm_range=0.8)``
+builds the env with the given keywords, resets it and the policy with the
+same seed, steps through the array fast path until termination or
+truncation, and returns an :class:`EpisodeResult`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
+
+from swarm_decision_env.baselines.policy import SwarmPolicy
+
+
+@dataclass
+class EpisodeResult:
+    """The outcome of one episode.
+
+    Attributes:
+        policy: Policy name.
+        seed: Seed of the env and the policy.
+        converged: Whether every robot declared the same zone in time.
+        consensus: "A", "B" or None.
+        correct: Whether the consensus is the better zone.
+        convergence_time_s: Seconds to consensus, None if not converged.
+        collision_time_per_robot_s: Avoiding ticks / (N * 10).
+        conflicts_per_robot: Stigmergy conflicts / N.
+        bytes_per_robot: Radio bytes sent / N.
+        ticks: Ticks simulated.
+        wall_time_s: Wall-clock seconds of the episode.
+        env_kwargs: The env keywords used.
+    """
+
+    policy: str
+    seed: int
+    converged: bool
+    consensus: str | None
+    correct: bool
+    convergence_time_s: float | None
+    collision_time_per_robot_s: float
+    conflicts_per_robot: float
+    bytes_per_robot: float
+    ticks: int
+    wall_time_s: float
+    env_kwargs: dict[str, Any]
+
+    def as_dict(self) -> dict[str, Any]:
+        """Return the result as a flat dict."""
+        return asdict(self)
+
+
+def run_episode(
+    policy: str | SwarmPolicy,
+    *,
+    seed: int = 0,
+    policy_params: Mapping[str, Any] | None = None,
+    on_step: Callable[[BatchStep], None] | None = None,
+    env: SwarmDecisionEnv | None = None,
+    **env_kwargs: Any,
+) -> EpisodeResult:
+    """Run one episode and return its metrics.
+
+    Args:
+        policy: A policy, or a name for :func:`swarm_decision_env.baselines.make`.
+        seed: Seeds the env (placement, floor, packet loss) and the policy.
+        policy_params: Constructor keywords when ``policy`` is a name.
+        on_step: Called with every tick's :class:`BatchStep` (e.g. a recorder of
+            congestion maps); it sees what the infos hold, nothing more.
+        env: An env to reuse (then ``env_kwargs`` must be empty).
+        **env_kwargs: Any keyword of the env (``n_robots``, ``comm_range``, ...).
+
+    Returns:
+        The episode's :class:`EpisodeResult`.
+    """
+    from swarm_decision_env.baselines.registry import make
+
+    if isinstance(policy, str):
+        policy = make(policy, **dict(policy_params or {}))
+    if env is None:
+        env = SwarmDecisionEnv(**env_kwargs)
+    elif env_kwargs:
+        raise TypeError("pass either env or env keywords, not both")
+    start = time.perf_counter()
+    step = env.reset_batch(seed=seed)
+    policy.reset(env.possible_agents, env.layout, seed=seed)
+    if on_step is not None:
+        on_step(step)
+    while step.episode is None:
+        step = env.step_batch(policy.act(step.observations))
+        if on_step is not None:
+            on_step(step)
+    wall = time.perf_counter() - start
+    ep = step.episode
+    return EpisodeResult(
+        policy=policy.name,
+        seed=seed,
+        converged=ep["converged"],
+        consensus=ep["consensus"],
+        correct=ep["correct"],
+        convergence_time_s=ep["convergence_time_s"],
+        collision_time_per_robot_s=ep["collision_time_per_robot_s"],
+        conflicts_per_robot=ep["conflicts_per_robot"],
+        bytes_per_robot=ep["bytes_per_robot"],
+        ticks=ep["ticks"],
+        wall_time_s=wall,
+        env_kwargs=env.config.as_kwargs() if not env_kwargs else dict(env_kwargs),
+    )

@@ -1,0 +1,33 @@
+"""Policy registry: ``make(name, **params)`` builds a policy by name."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from swarm_decision_env.baselines.policy import RandomPolicy, SwarmPolicy
+
+_REGISTRY: dict[str, Callable[..., SwarmPolicy]] = {"random": RandomPolicy}
+
+
+def register(name: str, factory: Callable[..., SwarmPolicy]) -> None:
+    """Register a policy factory under ``name`` (e.g. learned policies)."""
+    _REGISTRY[name] = factory
+
+
+def names() -> list[str]:
+    """Return the registered policy names."""
+    return sorted(_REGISTRY)
+
+
+def make(name: str, **params: Any) -> SwarmPolicy:
+    """Build the policy registered as ``name`` with constructor keywords ``params``.
+
+    Raises:
+        ValueError: If no policy has that name.
+    """
+    try:
+        factory = _REGISTRY[name]
+    except KeyError:
+        raise ValueError(f"unknown policy {name!r}; known policies: {names()}") from None
+    return factory(**params)

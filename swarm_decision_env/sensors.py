@@ -2,7 +2,7 @@
 
 - Proximity: 8 infrared rays at angles i * 45 deg, starting on the body ring;
   a reading is 1.0 below 0.04 m, 0 beyond 0.12 m, else 4.14 exp(-33 d) - 0.085
-  (the Khepera IV response curve), for walls and robots alike.
+  (the Khepera IV response curve) clamped to [0, 1], for walls and robots alike.
 - Light: 8 sensors on the same ring; a sensor reads 1 - 2 |dtheta| / pi where
   dtheta is the angle between its direction and the light, 0 beyond 90 deg.
 - Ground: 4 sensors at (0.0614, +-0.01) and (0.0206, +-0.059) m in the robot
@@ -33,12 +33,16 @@ GROUND_SENSORS = np.array([[0.0614, 0.01], [0.0614, -0.01], [0.0206, 0.059], [0.
 
 @njit(cache=True, inline="always")
 def proximity_response(d: float) -> float:
-    """Khepera IV infrared reading for an obstacle at distance ``d`` (m)."""
+    """Khepera IV infrared reading for an obstacle at distance ``d`` (m), in [0, 1].
+
+    The curve itself exceeds 1 just above 0.04 m (1.02 at 0.04 m) and turns
+    negative above 0.1178 m (-0.006 at 0.12 m), so it is clamped to [0, 1].
+    """
     if d < PROXIMITY_SATURATION:
         return 1.0
     if d > PROXIMITY_RANGE:
         return 0.0
-    return 4.14 * math.exp(-33.0 * d) - 0.085
+    return min(1.0, max(0.0, 4.14 * math.exp(-33.0 * d) - 0.085))
 
 
 @njit(cache=True, inline="always")

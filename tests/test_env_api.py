@@ -24,11 +24,7 @@ from swarm_decision_env import swarm_decision_v0
 
 SIZES = [2, 20, 150]
 RANGES = [0.4, 1.2]
-GRID = [
-    pytest.param(n, r, id=f"N{n}-R{r}")
-    for n in SIZES
-    for r in RANGES
-]
+GRID = [pytest.param(n, r, id=f"N{n}-R{r}") for n in SIZES for r in RANGES]
 
 
 def _cycles(n: int) -> int:
@@ -66,7 +62,9 @@ def test_max_cycles() -> None:
     "env_kwargs",
     [
         pytest.param({}, id="default"),
-        pytest.param({"n_robots": 150, "comm_range": 1.2, "render_radio_links": True}, id="N150-links"),
+        pytest.param(
+            {"n_robots": 150, "comm_range": 1.2, "render_radio_links": True}, id="N150-links"
+        ),
         pytest.param({"n_robots": 20, "floor": "tiles"}, id="N20-tiles"),
     ],
 )

@@ -1,0 +1,241 @@
+"""Run a sweep: every pending episode on a process pool or a Ray cluster.
+
+Workers run episodes and return rows (and maps); the driver writes each row
+to the results folder as soon as it comes back, so results never depend on
+the workers sharing a file system with the driver (true of Ray clusters).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+import traceback
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.study.results import ResultsDir, metric_columns
+from swarm_decision_env.study.spec import MapSpec, SweepSpec, Task
+
+BACKENDS = ("process", "ray")
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep did.
+
+    Attributes:
+        total: Episodes in the spec.
+        skipped: Episodes already in the results (not re-run).
+        ran: Episodes run now.
+        errors: Episodes run now that raised (recorded with their error).
+        wall_time_s: Wall-clock seconds of the sweep.
+        robot_ticks: Robot-ticks simulated by the episodes run now.
+    """
+
+    total: int
+    skipped: int
+    ran: int
+    errors: int
+    wall_time_s: float
+    robot_ticks: int
+
+
+def run_task(task: Task, maps: MapSpec | None = None) -> tuple[dict[str, Any], dict[str, Any] | None]:
+    """Run one episode; return its row and its maps (or None).
+
+    An exception in the episode is caught and recorded in the row's
+    ``error`` column, with the metrics left empty.
+
+    Args:
+        task: The episode.
+        maps: Map settings, or None for no maps.
+    """
+    import swarm_decision_env
+    from swarm_decision_env.baselines import run_episode
+
+    full = EnvConfig.from_kwargs(**dict(task.env)).as_kwargs()
+    row: dict[str, Any] = {
+        "config_hash": task.key,
+        "policy": task.policy,
+        "label": task.label,
+        "policy_params": json.dumps(dict(task.params), sort_keys=True, default=repr),
+        "seed": task.seed,
+        **full,
+        "version": swarm_decision_env.__version__,
+        "error": None,
+    }
+    recorder = None
+    start = time.perf_counter()
+    try:
+        if maps is not None and maps.enabled:
+            from swarm_decision_env.study.maps import MapRecorder
+
+            recorder = MapRecorder(
+                full["arena_size"],
+                maps.intervals,
+                maps.subsets,
+                maps.cell,
+                round(maps.stagnation_s * EnvConfig().ticks_per_second),
+            )
+        result = run_episode(
+            task.policy,
+            seed=task.seed,
+            policy_params=dict(task.params),
+            on_step=recorder.on_step if recorder is not None else None,
+            **dict(task.env),
+        )
+        res = result.as_dict()
+        row.update({k: res[k] for k in metric_columns()})
+    except Exception as exc:  # noqa: BLE001 - recorded in the row, the sweep goes on
+        row["error"] = f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}"
+        recorder = None
+    row["wall_time_s"] = time.perf_counter() - start
+    return row, recorder.result() if recorder is not None else None
+
+
+def _process_results(
+    tasks: list[Task], maps: MapSpec, workers: int
+) -> Iterator[tuple[dict[str, Any], dict[str, Any] | None]]:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+    todo = iter(tasks)
+    running: set[Future[Any]] = set()
+    finished = False
+    try:
+        for task in todo:
+            running.add(pool.submit(run_task, task, maps))
+            if len(running) >= 2 * workers:
+                break
+        while running:
+            done, running = wait(running, return_when=FIRST_COMPLETED)
+            for fut in done:
+                yield fut.result()
+                nxt = next(todo, None)
+                if nxt is not None:
+                    running.add(pool.submit(run_task, nxt, maps))
+        finished = True
+    finally:
+        # On an interruption, do not wait for the episodes in flight.
+        pool.shutdown(wait=finished, cancel_futures=True)
+
+
+def _ray_results(
+    tasks: list[Task], maps: MapSpec, workers: int, address: str | None
+) -> Iterator[tuple[dict[str, Any], dict[str, Any] | None]]:
+    import ray
+
+    started = False
+    if not ray.is_initialized():
+        if address:
+            ray.init(address=address, include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+        started = True
+    try:
+        remote = ray.remote(num_cpus=1)(run_task)
+        pending = [remote.remote(t, maps) for t in tasks]
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            for ref in done:
+                yield ray.get(ref)
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def pending_tasks(spec: SweepSpec, results: ResultsDir, retry_errors: bool = False) -> list[Task]:
+    """Return the tasks of ``spec`` that the results folder does not hold yet.
+
+    With maps enabled, an episode whose maps are missing is pending too (it
+    is re-run and its row rewritten with the same values).
+    """
+    have = results.keys()
+    if retry_errors:
+        have -= results.error_keys()
+    out: dict[str, Task] = {}
+    for t in spec.tasks():
+        if t.key not in have or (spec.maps.enabled and not results.has_maps(t.key)):
+            out.setdefault(t.key, t)
+    return list(out.values())
+
+
+def run_sweep(
+    spec: SweepSpec,
+    out: str | Path,
+    *,
+    backend: str = "process",
+    workers: int | None = None,
+    address: str | None = None,
+    retry_errors: bool = False,
+    progress: bool = True,
+    on_row: Callable[[dict[str, Any]], None] | None = None,
+) -> SweepSummary:
+    """Validate ``spec``, then run its pending episodes into ``out``.
+
+    Everything is checked before the first episode: the spec (policies,
+    keywords, values) and the results folder.
+
+    Args:
+        spec: The sweep.
+        out: Results folder (created if missing).
+        backend: ``"process"`` (a local process pool) or ``"ray"``.
+        workers: Parallel episodes (default: the number of cores).
+        address: Ray cluster address (``ray`` backend); a local cluster with
+            ``workers`` CPUs when None.
+        retry_errors: Re-run episodes whose rows recorded an error.
+        progress: Show a progress bar with ETA.
+        on_row: Called with each row after it is written.
+
+    Returns:
+        A :class:`SweepSummary`.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; choose one of {list(BACKENDS)}")
+    tasks = spec.validate()
+    results = ResultsDir(out, create=True)
+    workers = workers or os.cpu_count() or 1
+    if workers < 1:
+        raise ValueError(f"workers={workers} must be >= 1")
+    todo = pending_tasks(spec, results, retry_errors)
+    results.write_spec(spec.name, spec.to_dict())
+    start = time.perf_counter()
+    ran = errors = robot_ticks = 0
+    if todo:
+        stream = (
+            _ray_results(todo, spec.maps, workers, address)
+            if backend == "ray"
+            else _process_results(todo, spec.maps, workers)
+        )
+        bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="ep", disable=not progress)
+        try:
+            for row, maps in stream:
+                if maps is not None:
+                    from swarm_decision_env.study.maps import save_maps
+
+                    save_maps(results.map_path(row["config_hash"]), maps)
+                results.write_row(row)
+                ran += 1
+                if row["error"] is not None:
+                    errors += 1
+                else:
+                    robot_ticks += int(row["ticks"]) * int(row["n_robots"])
+                bar.update(1)
+                if on_row is not None:
+                    on_row(row)
+        finally:
+            bar.close()
+    return SweepSummary(
+        total=len(tasks),
+        skipped=len(tasks) - len(todo),
+        ran=ran,
+        errors=errors,
+        wall_time_s=time.perf_counter() - start,
+        robot_ticks=robot_ticks,
+    )

@@ -1,0 +1,401 @@
+"""Sweep specifications: policy x env keywords x seeds, from TOML or a preset.
+
+A sweep file (TOML, read with :mod:`tomllib`) looks like this::
+
+    name = "my-sweep"
+    seeds = 5                      # seeds 0..4, or an explicit list [0, 7, 9]
+
+    [env]                          # every keyword of the env; a list is a grid axis
+    comm_range = [0.4, 0.8, 1.2]
+    max_cycles = 60000
+
+    [[policies]]
+    name = "honey_bee"             # a name known to swarm_decision_env.baselines.make
+    env = { n_robots = [2, 4, 6] } # per-policy axes, override [env]
+
+    [[policies]]
+    name = "learned"
+    label = "ppo-v1"               # the name used in tables and figures
+    params = { path = "runs/ppo/model.zip" }
+    env = { n_robots = [20, 60] }
+
+    [maps]                         # congestion maps (off unless enabled or --maps)
+    enabled = false
+    intervals = { start = [0.0, 0.15], middle = [0.15, 0.85], end = [0.85, 1.0] }
+    subsets = ["entered_a_from_nest", "entered_nest_from_a"]
+
+:meth:`SweepSpec.validate` checks everything before any episode runs: unknown
+policies, unknown env keywords and out-of-range values (each grid point is
+built with :meth:`EnvConfig.from_kwargs`), bad intervals and subsets. Each
+error names what is wrong.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import tomllib
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from swarm_decision_env.config import EnvConfig, keyword_names
+
+HB_SIZES = [2, 4, 6, 10, 20, 40, 60, 80, 100, 120, 150]
+DOL_SIZES = [3, 6, 9, 12, 24, 36, 60, 81, 99, 120, 150]
+PAPER_RANGES = [0.4, 0.8, 1.2]
+DEFAULT_INTERVALS: dict[str, tuple[float, float]] = {
+    "start": (0.0, 0.15),
+    "middle": (0.15, 0.85),
+    "end": (0.85, 1.0),
+}
+DEFAULT_SUBSETS = ("entered_a_from_nest", "entered_nest_from_a")
+
+
+class SpecError(ValueError):
+    """A sweep spec that cannot run; the message names the problem."""
+
+
+@dataclass(frozen=True)
+class PolicyEntry:
+    """One policy of a sweep.
+
+    Attributes:
+        name: Registry name for :func:`swarm_decision_env.baselines.make`.
+        label: Name used in the results and the figures (defaults to ``name``).
+        params: Constructor keywords of the policy.
+        env: Env keywords for this policy only; lists are grid axes.
+    """
+
+    name: str
+    label: str = ""
+    params: Mapping[str, Any] = field(default_factory=dict)
+    env: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def display(self) -> str:
+        """The label, or the name when no label was given."""
+        return self.label or self.name
+
+
+@dataclass(frozen=True)
+class MapSpec:
+    """Which congestion maps to record (see :mod:`swarm_decision_env.study.maps`).
+
+    Attributes:
+        enabled: Record maps (costs memory and time); off by default.
+        intervals: Named intervals [T_s, T_f] as fractions of the episode.
+        subsets: Robot subsets of the movement-change gridmap.
+        cell: Cell edge in metres (0.2 in the study).
+        stagnation_s: St_T, the dwell time in seconds after which a robot
+            counts as stagnating (1 s in the study).
+    """
+
+    enabled: bool = False
+    intervals: Mapping[str, tuple[float, float]] = field(
+        default_factory=lambda: dict(DEFAULT_INTERVALS)
+    )
+    subsets: tuple[str, ...] = DEFAULT_SUBSETS
+    cell: float = 0.2
+    stagnation_s: float = 1.0
+
+
+@dataclass(frozen=True)
+class Task:
+    """One episode of a sweep: a policy, its env keywords and a seed.
+
+    Attributes:
+        policy: Registry name.
+        label: Display label.
+        params: Policy constructor keywords.
+        env: The env keywords given for this grid point (defaults omitted).
+        seed: Seed of the env and the policy.
+        key: Config hash, the row key of the results dataset.
+    """
+
+    policy: str
+    label: str
+    params: Mapping[str, Any]
+    env: Mapping[str, Any]
+    seed: int
+    key: str
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in sorted(value.items())}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, bool | int | float | str) or value is None:
+        return value
+    return repr(value)
+
+
+def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], seed: int) -> str:
+    """Return a stable hash of policy, params, the full env keywords and seed.
+
+    The env keywords are resolved against the defaults first, so writing a
+    default explicitly gives the same key as leaving it out.
+
+    Args:
+        policy: Registry name of the policy.
+        params: Policy constructor keywords.
+        env: Env keywords (any subset).
+        seed: Episode seed.
+
+    Returns:
+        20 hex digits of a SHA-256 over the canonical JSON.
+    """
+    full = EnvConfig.from_kwargs(**dict(env)).as_kwargs()
+    blob = json.dumps(
+        {"policy": policy, "params": _jsonable(params), "env": _jsonable(full), "seed": seed},
+        sort_keys=True,
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def _axes(env: Mapping[str, Any]) -> Iterator[dict[str, Any]]:
+    names = sorted(env)
+    values = [env[k] if isinstance(env[k], list | tuple) else [env[k]] for k in names]
+    for combo in itertools.product(*values):
+        yield dict(zip(names, combo, strict=True))
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A sweep: policies x env keyword grid x seeds.
+
+    Attributes:
+        name: Name of the sweep (for the report).
+        policies: The policies, each with its own env axes.
+        env: Env keywords shared by every policy; lists are grid axes.
+        seeds: The episode seeds.
+        maps: Congestion map settings.
+    """
+
+    name: str
+    policies: tuple[PolicyEntry, ...]
+    env: Mapping[str, Any] = field(default_factory=dict)
+    seeds: tuple[int, ...] = (0,)
+    maps: MapSpec = field(default_factory=MapSpec)
+
+    def tasks(self) -> list[Task]:
+        """Return every episode of the sweep, in a stable order."""
+        out: list[Task] = []
+        for pol in self.policies:
+            merged = {**dict(self.env), **dict(pol.env)}
+            for point in _axes(merged):
+                for seed in self.seeds:
+                    key = config_hash(pol.name, pol.params, point, seed)
+                    out.append(Task(pol.name, pol.display, dict(pol.params), point, seed, key))
+        return out
+
+    def validate(self, known_policies: Sequence[str] | None = None) -> list[Task]:
+        """Check the whole spec before anything runs; return its tasks.
+
+        Args:
+            known_policies: Registered policy names (default: the registry's).
+
+        Returns:
+            The tasks of the sweep.
+
+        Raises:
+            SpecError: Naming the first problem found.
+        """
+        if known_policies is None:
+            from swarm_decision_env.baselines import names
+
+            known_policies = names()
+        if not self.policies:
+            raise SpecError(f"sweep {self.name!r} has no policies")
+        if not self.seeds:
+            raise SpecError(f"sweep {self.name!r} has no seeds")
+        for s in self.seeds:
+            if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+                raise SpecError(f"seed {s!r} is not a non-negative int")
+        allowed = set(keyword_names())
+        labels: set[str] = set()
+        for pol in self.policies:
+            if pol.name not in known_policies:
+                raise SpecError(
+                    f"unknown policy {pol.name!r}; known policies: {sorted(known_policies)}"
+                )
+            for scope, env in (("[env]", self.env), (f"policy {pol.display!r} env", pol.env)):
+                unknown = sorted(set(env) - allowed)
+                if unknown:
+                    raise SpecError(
+                        f"unknown env keyword(s) {unknown} in {scope}; allowed: {sorted(allowed)}"
+                    )
+            labels.add(pol.display)
+        if len(labels) != len(self.policies):
+            raise SpecError("two policy entries share a label; give each a distinct `label`")
+        tasks = []
+        for pol in self.policies:
+            merged = {**dict(self.env), **dict(pol.env)}
+            for point in _axes(merged):
+                try:
+                    EnvConfig.from_kwargs(**point)
+                except (TypeError, ValueError) as exc:
+                    raise SpecError(f"policy {pol.display!r}, grid point {point}: {exc}") from exc
+        tasks = self.tasks()
+        _validate_maps(self.maps)
+        return tasks
+
+    def with_maps(self, enabled: bool = True) -> SweepSpec:
+        """Return a copy with maps switched on (or off)."""
+        m = self.maps
+        maps = MapSpec(enabled, dict(m.intervals), tuple(m.subsets), m.cell, m.stagnation_s)
+        return SweepSpec(self.name, self.policies, self.env, self.seeds, maps)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the spec as plain data (the inverse of :func:`spec_from_dict`)."""
+        return {
+            "name": self.name,
+            "seeds": list(self.seeds),
+            "env": _jsonable(self.env),
+            "policies": [
+                {"name": p.name, "label": p.display, "params": _jsonable(p.params),
+                 "env": _jsonable(p.env)}
+                for p in self.policies
+            ],
+            "maps": {
+                "enabled": self.maps.enabled,
+                "intervals": {k: list(v) for k, v in self.maps.intervals.items()},
+                "subsets": list(self.maps.subsets),
+                "cell": self.maps.cell,
+                "stagnation_s": self.maps.stagnation_s,
+            },
+        }
+
+
+def _validate_maps(maps: MapSpec) -> None:
+    from swarm_decision_env.study.maps import SUBSETS
+
+    if not maps.intervals:
+        raise SpecError("[maps] intervals is empty")
+    for name, (ts, tf) in maps.intervals.items():
+        if not 0.0 <= ts < tf <= 1.0:
+            raise SpecError(f"[maps] interval {name!r} = [{ts}, {tf}] must satisfy 0 <= T_s < T_f <= 1")
+    for s in maps.subsets:
+        if s not in SUBSETS:
+            raise SpecError(f"[maps] unknown subset {s!r}; known subsets: {sorted(SUBSETS)}")
+    if not 0.0 < maps.cell <= 4.0:
+        raise SpecError(f"[maps] cell={maps.cell} must be in (0, 4] metres")
+    if maps.stagnation_s < 0:
+        raise SpecError(f"[maps] stagnation_s={maps.stagnation_s} must be >= 0")
+
+
+def spec_from_dict(data: Mapping[str, Any], name: str = "sweep") -> SweepSpec:
+    """Build a spec from parsed TOML (or JSON) data.
+
+    Raises:
+        SpecError: On a missing or malformed field, naming it.
+    """
+    known = {"name", "seeds", "env", "policies", "maps"}
+    extra = sorted(set(data) - known)
+    if extra:
+        raise SpecError(f"unknown top-level field(s) {extra}; allowed: {sorted(known)}")
+    seeds_raw = data.get("seeds", 1)
+    if isinstance(seeds_raw, int) and not isinstance(seeds_raw, bool):
+        seeds = tuple(range(seeds_raw))
+    elif isinstance(seeds_raw, list):
+        seeds = tuple(seeds_raw)
+    else:
+        raise SpecError(f"seeds must be an int (a count) or a list of ints, got {seeds_raw!r}")
+    env = data.get("env", {})
+    if not isinstance(env, Mapping):
+        raise SpecError("[env] must be a table of env keywords")
+    pols = data.get("policies")
+    if not isinstance(pols, list) or not pols:
+        raise SpecError("a sweep needs at least one [[policies]] entry with a `name`")
+    entries = []
+    for p in pols:
+        if not isinstance(p, Mapping) or "name" not in p:
+            raise SpecError(f"policy entry {p!r} has no `name`")
+        bad = sorted(set(p) - {"name", "label", "params", "env"})
+        if bad:
+            raise SpecError(f"policy {p['name']!r}: unknown field(s) {bad}")
+        entries.append(
+            PolicyEntry(str(p["name"]), str(p.get("label", "")), dict(p.get("params", {})),
+                        dict(p.get("env", {})))
+        )
+    m = data.get("maps", {})
+    bad = sorted(set(m) - {"enabled", "intervals", "subsets", "cell", "stagnation_s"})
+    if bad:
+        raise SpecError(f"[maps]: unknown field(s) {bad}")
+    intervals_raw = m.get("intervals", DEFAULT_INTERVALS)
+    try:
+        intervals = {str(k): (float(v[0]), float(v[1])) for k, v in intervals_raw.items()}
+    except (TypeError, IndexError, ValueError, AttributeError) as exc:
+        raise SpecError(f"[maps] intervals must map names to [T_s, T_f] pairs: {exc}") from exc
+    maps = MapSpec(
+        enabled=bool(m.get("enabled", False)),
+        intervals=intervals,
+        subsets=tuple(m.get("subsets", DEFAULT_SUBSETS)),
+        cell=float(m.get("cell", 0.2)),
+        stagnation_s=float(m.get("stagnation_s", 1.0)),
+    )
+    return SweepSpec(str(data.get("name", name)), tuple(entries), dict(env), seeds, maps)
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read a sweep spec from a TOML file.
+
+    Raises:
+        SpecError: If the file cannot be read or parsed, or is malformed.
+    """
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except OSError as exc:
+        raise SpecError(f"cannot read sweep spec {p}: {exc}") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(f"sweep spec {p} is not valid TOML: {exc}") from exc
+    return spec_from_dict(data, name=p.stem)
+
+
+def _study(name: str, seeds: int, hb: list[int], dol: list[int], ranges: list[float],
+           env: dict[str, Any]) -> SweepSpec:
+    return SweepSpec(
+        name=name,
+        policies=(
+            PolicyEntry("honey_bee", env={"n_robots": hb}),
+            PolicyEntry("stigmergy", env={"n_robots": hb}),
+            PolicyEntry("division_of_labor", env={"n_robots": dol}),
+        ),
+        env={"comm_range": ranges, **env},
+        seeds=tuple(range(seeds)),
+        maps=MapSpec(),
+    )
+
+
+def preset(name: str) -> SweepSpec:
+    """Return a built-in sweep.
+
+    - ``paper``: the study's grid (DESIGN.md section 2): Honey Bee and
+      Stigmergy over N in {2, ..., 150}, Division of Labor over
+      N in {3, ..., 150}, R in {0.4, 0.8, 1.2}, 30 seeds, the full 6000 s
+      limit and every other keyword at its reference default: 2,970 episodes.
+    - ``quick``: a few minutes on 2 cores: N in {4, 20, 60} (DoL {6, 24, 60}),
+      R in {0.4, 1.2}, 2 seeds, limit 1500 s (15,000 ticks).
+    - ``smoke``: seconds, for CI: N in {2, 4} (DoL {3, 6}), R = 0.8, 1 seed,
+      200 ticks.
+
+    Raises:
+        SpecError: For an unknown preset name.
+    """
+    if name == "paper":
+        return _study("paper", 30, HB_SIZES, DOL_SIZES, PAPER_RANGES,
+                      {"max_cycles": 60_000})
+    if name == "quick":
+        return _study("quick", 2, [4, 20, 60], [6, 24, 60], [0.4, 1.2],
+                      {"max_cycles": 15_000})
+    if name == "smoke":
+        return _study("smoke", 1, [2, 4], [3, 6], [0.8], {"max_cycles": 200})
+    raise SpecError(f"unknown preset {name!r}; presets: {PRESETS}")
+
+
+PRESETS = ("paper", "quick", "smoke")

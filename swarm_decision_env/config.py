@@ -11,6 +11,7 @@ range, so nothing fails later in the middle of an episode.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -65,6 +66,24 @@ def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
 def _check_bool(name: str, value: Any) -> None:
     if not isinstance(value, bool):
         raise TypeError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
+
+
+def _check_conflict_handler(handler: Any) -> None:
+    # The radio kernel calls the handler from numba: a plain Python function or
+    # one with the wrong arity would only fail there, mid-episode, so check now.
+    from numba.core.dispatcher import Dispatcher
+
+    expected = "(local_value, local_writer, incoming_value, incoming_writer) -> bool"
+    if not isinstance(handler, Dispatcher):
+        raise TypeError(
+            f"conflict_handler must be one of {list(CONFLICT_HANDLERS)} or a numba.njit "
+            f"function {expected}, got {handler!r}"
+        )
+    arity = len(inspect.signature(handler.py_func).parameters)
+    if arity != 4:
+        raise TypeError(
+            f"conflict_handler must take 4 arguments {expected}, got {handler!r} taking {arity}"
+        )
 
 
 @dataclass(frozen=True)
@@ -160,11 +179,8 @@ class EnvConfig:
         _check_int("stigmergy_keys", self.stigmergy_keys, 1, 16)
         if isinstance(self.conflict_handler, str):
             _check_choice("conflict_handler", self.conflict_handler, CONFLICT_HANDLERS)
-        elif not callable(self.conflict_handler):
-            raise TypeError(
-                "conflict_handler must be one of "
-                f"{list(CONFLICT_HANDLERS)} or a numba.njit function, got {self.conflict_handler!r}"
-            )
+        else:
+            _check_conflict_handler(self.conflict_handler)
         for name in (
             "reward_time",
             "reward_correct",

@@ -40,6 +40,69 @@ def _bin(
     return cx, cy, starts, order, ncell
 
 
+@njit(cache=True, inline="always")
+def _insertion_sort(a: np.ndarray, lo: int, hi: int) -> None:
+    # Rows are short (tens of ids): insertion sort beats numba's general sort here.
+    for i in range(lo + 1, hi):
+        v = a[i]
+        j = i - 1
+        while j >= lo and a[j] > v:
+            a[j + 1] = a[j]
+            j -= 1
+        a[j + 1] = v
+
+
+@njit(cache=True)
+def _scan(
+    pos: np.ndarray, r2: float, starts: np.ndarray, order: np.ndarray, ncell: int,
+    pa: np.ndarray, pb: np.ndarray, write: bool,
+) -> int:  # fmt: skip
+    # Each unordered pair once: own cell (j after i) and 4 of the 8 adjacent cells.
+    # Run once to count (write=False) and once to fill: growing arrays in the loop is slow.
+    m = 0
+    for c in range(ncell * ncell):
+        x0 = c % ncell
+        y0 = c // ncell
+        for s in range(starts[c], starts[c + 1]):
+            i = order[s]
+            xi = pos[i, 0]
+            yi = pos[i, 1]
+            for dy in range(2):
+                y = y0 + dy
+                if y >= ncell:
+                    continue
+                for dx in range(-1, 2):
+                    if dy == 0 and dx < 0:
+                        continue
+                    x = x0 + dx
+                    if x < 0 or x >= ncell:
+                        continue
+                    cc = y * ncell + x
+                    first = s + 1 if cc == c else starts[cc]
+                    for t in range(first, starts[cc + 1]):
+                        j = order[t]
+                        ex = pos[j, 0] - xi
+                        ey = pos[j, 1] - yi
+                        if ex * ex + ey * ey <= r2:
+                            if write:
+                                pa[m] = i
+                                pb[m] = j
+                            m += 1
+    return m
+
+
+@njit(cache=True)
+def _pairs(pos: np.ndarray, radius: float, half: float) -> tuple[np.ndarray, np.ndarray]:
+    _, _, starts, order, ncell = _bin(pos, half, max(radius, 1e-3))
+    r2 = radius * radius
+    none = np.empty(0, np.int64)
+    m = _scan(pos, r2, starts, order, ncell, none, none, False)
+    pa = np.empty(m, np.int64)
+    pb = np.empty(m, np.int64)
+    _scan(pos, r2, starts, order, ncell, pa, pb, True)
+    return pa, pb
+
+
 @njit(cache=True)
 def neighbour_lists(
     pos: np.ndarray, radius: float, half: float
@@ -55,51 +118,22 @@ def neighbour_lists(
         ``indptr`` of shape (N + 1,) and ``indices`` (int64).
     """
     n = pos.shape[0]
-    cell = max(radius, 1e-3)
-    cx, cy, starts, order, ncell = _bin(pos, half, cell)
-    r2 = radius * radius
+    pa, pb = _pairs(pos, radius, half)
+    m = pa.shape[0]
     counts = np.zeros(n + 1, np.int64)
-    for i in range(n):
-        k = 0
-        for dy in range(-1, 2):
-            y = cy[i] + dy
-            if y < 0 or y >= ncell:
-                continue
-            for dx in range(-1, 2):
-                x = cx[i] + dx
-                if x < 0 or x >= ncell:
-                    continue
-                c = y * ncell + x
-                for s in range(starts[c], starts[c + 1]):
-                    j = order[s]
-                    if j == i:
-                        continue
-                    ddx = pos[j, 0] - pos[i, 0]
-                    ddy = pos[j, 1] - pos[i, 1]
-                    if ddx * ddx + ddy * ddy <= r2:
-                        k += 1
-        counts[i + 1] = k
+    for p in range(m):
+        counts[pa[p] + 1] += 1
+        counts[pb[p] + 1] += 1
     indptr = np.cumsum(counts)
+    fill = indptr[:-1].copy()
     indices = np.empty(indptr[n], np.int64)
+    for p in range(m):
+        a = pa[p]
+        b = pb[p]
+        indices[fill[a]] = b
+        fill[a] += 1
+        indices[fill[b]] = a
+        fill[b] += 1
     for i in range(n):
-        k = indptr[i]
-        for dy in range(-1, 2):
-            y = cy[i] + dy
-            if y < 0 or y >= ncell:
-                continue
-            for dx in range(-1, 2):
-                x = cx[i] + dx
-                if x < 0 or x >= ncell:
-                    continue
-                c = y * ncell + x
-                for s in range(starts[c], starts[c + 1]):
-                    j = order[s]
-                    if j == i:
-                        continue
-                    ddx = pos[j, 0] - pos[i, 0]
-                    ddy = pos[j, 1] - pos[i, 1]
-                    if ddx * ddx + ddy * ddy <= r2:
-                        indices[k] = j
-                        k += 1
-        indices[indptr[i] : indptr[i + 1]].sort()
+        _insertion_sort(indices, indptr[i], indptr[i + 1])
     return indptr, indices

@@ -24,7 +24,7 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas, receive
+from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas, deliver
 
 BROADCAST_BYTES = 68
 STIGMERGY_BYTES = 31
@@ -88,34 +88,20 @@ def _fill_packets(
 
 
 @njit(cache=True)
-def _deliver(
+def _hear_broadcasts(
     indptr: np.ndarray, indices: np.ndarray, lost: np.ndarray,
-    o_tag: np.ndarray, o_value: np.ndarray, o_type: np.ndarray, o_svalue: np.ndarray,
-    o_ts: np.ndarray, o_writer: np.ndarray,
-    known: np.ndarray, lvalue: np.ndarray, lts: np.ndarray, lwriter: np.ndarray,
-    conflicts: np.ndarray,
-    q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
-    heard: np.ndarray, handler: Callable[..., bool],
+    o_tag: np.ndarray, o_value: np.ndarray, heard: np.ndarray,
 ) -> None:  # fmt: skip
-    n, keys = o_type.shape
+    n = indptr.shape[0] - 1
     for r in range(n):
         heard[r, :] = 0.0
         for s_idx in range(indptr[r], indptr[r + 1]):
-            if lost[s_idx]:
-                continue
             s = indices[s_idx]
             tag = o_tag[s]
-            if tag != TAG_NONE:
-                heard[r, 2 * (tag - 1)] += 1.0
-                heard[r, 2 * (tag - 1) + 1] += o_value[s]
-            for kind in (MSG_PUT, MSG_QUERY):
-                for k in range(keys):
-                    if o_type[s, k] == kind:
-                        receive(
-                            r, k, kind, o_svalue[s, k], o_ts[s, k], o_writer[s, k],
-                            known, lvalue, lts, lwriter, conflicts,
-                            q_type, q_value, q_ts, q_writer, handler,
-                        )  # fmt: skip
+            if tag == TAG_NONE or lost[s_idx]:
+                continue
+            heard[r, 2 * (tag - 1)] += 1.0
+            heard[r, 2 * (tag - 1) + 1] += o_value[s]
 
 
 class Radio:
@@ -175,9 +161,9 @@ class Radio:
         else:
             lost = np.zeros(indices.shape[0], np.bool_)
         self.links = (indptr, indices)
-        _deliver(
-            indptr, indices, lost,
-            o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer,
+        _hear_broadcasts(indptr, indices, lost, o.bc_tag, o.bc_value, self.heard)
+        deliver(
+            indptr, indices, lost, o.st_type, o.st_value, o.st_ts, o.st_writer,
             q.known, q.value, q.ts, q.writer, q.conflicts,
-            q.q_type, q.q_value, q.q_ts, q.q_writer, self.heard, self.handler,
+            q.q_type, q.q_value, q.q_ts, q.q_writer, self.handler,
         )  # fmt: skip

@@ -105,47 +105,84 @@ class Replicas:
         self.q_writer[mask] = self.writer[mask]
 
 
-@njit(cache=True, inline="always")
-def _queue_put(
-    r: int, k: int, value: float, ts: int, writer: int,
-    q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
-) -> None:  # fmt: skip
-    if q_type[r, k] != MSG_NONE and q_ts[r, k] > ts:
-        return
-    q_type[r, k] = MSG_PUT
-    q_value[r, k] = value
-    q_ts[r, k] = ts
-    q_writer[r, k] = writer
-
-
 @njit(cache=True)
-def receive(
-    r: int, k: int, kind: int, value: float, ts: int, writer: int,
+def deliver(
+    indptr: np.ndarray, indices: np.ndarray, lost: np.ndarray,
+    o_type: np.ndarray, o_value: np.ndarray, o_ts: np.ndarray, o_writer: np.ndarray,
     known: np.ndarray, lvalue: np.ndarray, lts: np.ndarray, lwriter: np.ndarray,
     conflicts: np.ndarray,
     q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
     handler: Callable[..., bool],
 ) -> None:  # fmt: skip
-    """Process one received stigmergy message at robot ``r`` for key ``k``."""
-    have = known[r, k]
-    mine = lts[r, k] if have else 0
-    if kind == MSG_QUERY and ts == 0:  # the sender does not know the key yet
-        if have:
-            _queue_put(r, k, lvalue[r, k], mine, lwriter[r, k], q_type, q_value, q_ts, q_writer)
-        return
-    if have and mine > ts:
-        if kind == MSG_QUERY:  # reply with the newer local entry
-            _queue_put(r, k, lvalue[r, k], mine, lwriter[r, k], q_type, q_value, q_ts, q_writer)
-        return
-    if have and mine == ts:
-        if lwriter[r, k] == writer:
-            return
-        conflicts[r] += 1
-        if not handler(lvalue[r, k], lwriter[r, k], value, writer):
-            value = lvalue[r, k]
-            writer = lwriter[r, k]
-    known[r, k] = True
-    lvalue[r, k] = value
-    lts[r, k] = ts
-    lwriter[r, k] = writer
-    _queue_put(r, k, value, ts, writer, q_type, q_value, q_ts, q_writer)
+    """Process every stigmergy message sent this tick at every receiver in range.
+
+    Receivers take packets in increasing sender id and, within a packet, the
+    PUTs before the QUERYs, each by key. The logic is written out in one loop
+    (no helper calls): numba's call overhead with this many arrays dominated.
+
+    Args:
+        indptr: CSR row pointers: receivers to the senders they hear.
+        indices: CSR sender ids.
+        lost: Per CSR entry, whether that packet was lost.
+        o_type: Message kind sent per (sender, key): MSG_NONE / MSG_PUT / MSG_QUERY.
+        o_value: Entry value carried, per (sender, key).
+        o_ts: Entry timestamp carried (0: the sender does not know the key).
+        o_writer: Entry writer carried.
+        known: Replicas: key known, per (robot, key); updated in place.
+        lvalue: Replicas: values.
+        lts: Replicas: timestamps.
+        lwriter: Replicas: writers.
+        conflicts: Conflicts counted per robot; updated in place.
+        q_type: Out-queue slots per (robot, key): re-broadcasts and replies go here.
+        q_value: Queued entry values.
+        q_ts: Queued entry timestamps.
+        q_writer: Queued entry writers.
+        handler: Conflict handler (see :func:`keep_larger_value`).
+    """
+    n, keys = o_type.shape
+    for r in range(n):
+        for s_idx in range(indptr[r], indptr[r + 1]):
+            if lost[s_idx]:
+                continue
+            s = indices[s_idx]
+            for kind in range(MSG_PUT, MSG_QUERY + 1):
+                for k in range(keys):
+                    if o_type[s, k] != kind:
+                        continue
+                    value = o_value[s, k]
+                    ts = o_ts[s, k]
+                    writer = o_writer[s, k]
+                    have = known[r, k]
+                    mine = lts[r, k] if have else 0
+                    store = True
+                    if kind == MSG_QUERY and ts == 0:
+                        # The sender does not know the key: reply if we do.
+                        store = False
+                        if not have:
+                            continue
+                        value, ts, writer = lvalue[r, k], mine, lwriter[r, k]
+                    elif have and mine > ts:
+                        # Ours is newer: a QUERY gets a reply, a PUT is ignored.
+                        if kind != MSG_QUERY:
+                            continue
+                        store = False
+                        value, ts, writer = lvalue[r, k], mine, lwriter[r, k]
+                    elif have and mine == ts:
+                        if lwriter[r, k] == writer:
+                            continue
+                        conflicts[r] += 1
+                        if not handler(lvalue[r, k], lwriter[r, k], value, writer):
+                            value = lvalue[r, k]
+                            writer = lwriter[r, k]
+                    if store:
+                        known[r, k] = True
+                        lvalue[r, k] = value
+                        lts[r, k] = ts
+                        lwriter[r, k] = writer
+                    # Queue a PUT of the entry unless a strictly newer one waits.
+                    if q_type[r, k] != MSG_NONE and q_ts[r, k] > ts:
+                        continue
+                    q_type[r, k] = MSG_PUT
+                    q_value[r, k] = value
+                    q_ts[r, k] = ts
+                    q_writer[r, k] = writer

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarm_decision_env.metrics import avoiding, obstacle_vector
+from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH, avoiding, obstacle_vector
 from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.sensors import SENSOR_ANGLES
 
@@ -36,19 +36,36 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
 
 
-def avoid(proximity: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def avoid(
+    proximity: np.ndarray,
+    goal: np.ndarray,
+    length_threshold: float = AVOID_LENGTH,
+    angle_threshold: float = AVOID_ANGLE,
+) -> tuple[np.ndarray, np.ndarray]:
     """Apply collision avoidance on top of a behaviour's goal vectors.
 
     Args:
         proximity: Proximity readings, shape (N, 8).
         goal: The behaviour's goal vectors in the robot frame, shape (N, 2).
+        length_threshold: Obstacle-vector length from which a robot avoids
+            (0.10, the env's predicate).
+        angle_threshold: Obstacle-vector angle off straight ahead, in radians,
+            beyond which a robot avoids (7.5 deg, the env's predicate). With
+            both thresholds at their defaults the flags are exactly the env's
+            ``avoiding`` info.
 
     Returns:
         The goal vectors to drive (avoiding robots steer along minus their
         obstacle vector at full speed) and the avoidance flags, shape (N,).
     """
-    flags = avoiding(proximity)
-    away = -_unit(obstacle_vector(proximity))
+    vec = obstacle_vector(proximity)
+    if length_threshold == AVOID_LENGTH and angle_threshold == AVOID_ANGLE:
+        flags = avoiding(proximity)
+    else:
+        length = np.hypot(vec[:, 0], vec[:, 1])
+        angle = np.arctan2(vec[:, 1], vec[:, 0])
+        flags = (length >= length_threshold) | (np.abs(angle) > angle_threshold)
+    away = -_unit(vec)
     return np.where(flags[:, None], away, goal), flags
 
 
@@ -103,7 +120,8 @@ class GroundSampler:
 
     def belief(self) -> np.ndarray:
         """Mean sample of each robot (0 where none yet), shape (N,)."""
-        return np.divide(self.total, self.count, out=np.zeros_like(self.total), where=self.count > 0)
+        out = np.zeros_like(self.total)
+        return np.divide(self.total, self.count, out=out, where=self.count > 0)
 
     def clear(self, mask: np.ndarray) -> None:
         """Forget the samples of the robots in ``mask``."""
@@ -114,3 +132,32 @@ class GroundSampler:
 def beacon_zone(layout: ObservationLayout, obs: np.ndarray) -> np.ndarray:
     """Zone heard from the beacons (0 nest, 1 A, 2 B) from the one-hot field, shape (N,)."""
     return np.argmax(layout.field(obs, "beacon"), axis=1).astype(np.int8)
+
+
+def limit_turn(goal: np.ndarray, max_angle: float) -> np.ndarray:
+    """Rotate goal vectors whose angle off straight ahead exceeds ``max_angle`` onto it.
+
+    The env drives goals as ARGoS ``goto`` does: above 90 deg a hard turn spins
+    the robot at full wheel speed, which at 0.5 m/s and 0.1 s ticks is 54 deg
+    per tick, more than the +-10 deg window that ends a hard turn; a goal that
+    stays put in the world (the light, an obstacle) then makes the robot spin
+    back and forth forever. Keeping goals within ``max_angle`` < 90 deg turns
+    with the soft turn instead, which closes in on the goal.
+
+    Args:
+        goal: Goal vectors in the robot frame, shape (N, 2).
+        max_angle: Largest angle off straight ahead, radians.
+
+    Returns:
+        The goals, same lengths, angles clipped to [-max_angle, max_angle].
+    """
+    angle = np.arctan2(goal[:, 1], goal[:, 0])
+    wide = np.abs(angle) > max_angle
+    if not wide.any():
+        return goal
+    length = np.hypot(goal[:, 0], goal[:, 1])
+    clipped = np.sign(angle) * max_angle
+    out = goal.copy()
+    out[wide, 0] = length[wide] * np.cos(clipped[wide])
+    out[wide, 1] = length[wide] * np.sin(clipped[wide])
+    return out

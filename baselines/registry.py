@@ -5,9 +5,17 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from swarm_decision_env.baselines.division_of_labor import DivisionOfLabor
+from swarm_decision_env.baselines.honey_bee import HoneyBee
 from swarm_decision_env.baselines.policy import RandomPolicy, SwarmPolicy
+from swarm_decision_env.baselines.stigmergy import Stigmergy
 
-_REGISTRY: dict[str, Callable[..., SwarmPolicy]] = {"random": RandomPolicy}
+_REGISTRY: dict[str, Callable[..., SwarmPolicy]] = {
+    "random": RandomPolicy,
+    "honey_bee": HoneyBee,
+    "stigmergy": Stigmergy,
+    "division_of_labor": DivisionOfLabor,
+}
 
 
 def register(name: str, factory: Callable[..., SwarmPolicy]) -> None:
@@ -31,3 +39,13 @@ def make(name: str, **params: Any) -> SwarmPolicy:
     except KeyError:
         raise ValueError(f"unknown policy {name!r}; known policies: {names()}") from None
     return factory(**params)
+
+
+def _make_learned(**params: Any) -> SwarmPolicy:
+    """Build ``"learned"``: a trained model (``path=...``); torch is imported only here."""
+    from swarm_decision_env.training.learned import LearnedPolicy
+
+    return LearnedPolicy(**params)
+
+
+register("learned", _make_learned)

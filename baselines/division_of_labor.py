@@ -1,0 +1,182 @@
+"""Division of Labor: fixed samplers in each zone, networkers in the nest.
+
+The study's structured strategy (its Approach, "Division of Labor"; DESIGN.md
+section 4). Roles follow the id: id % 3 == 0 samples zone A, == 1 samples
+zone B, == 2 is a networker.
+
+| role | state | behaviour | leaves when | to |
+| --- | --- | --- | --- | --- |
+| sampler | GO_TO_ZONE | PT (A) / !PT (B) + CA | it hears its zone's beacon | SAMPLE |
+| sampler | SAMPLE | DF + CA in the zone, sampling (1) | never | - |
+| networker | NETWORK | DF + CA in the nest (2) | never | - |
+
+(1) One sample per tick while it hears its zone's beacon (taxis back if it
+drifts out); every S_T samples: put the update, get both keys, opinion.
+(2) Steers back if it drifts into a zone; every tick: get both keys, opinion.
+
+A sampler's update is x <- x + w (belief - x), with x its replica's value
+of its own zone's key (key 0 zone A, key 1 zone B; 0.0 while unknown) and
+w = 0.9, put to that key. The opinion is the zone of the larger aggregate
+(ties keep the opinion; undecided until one aggregate is larger).
+
+A networker that drifts out of the nest (it hears a beacon) steers back with
+antiphototaxis from zone A and phototaxis from zone B until it hears none,
+then diffuses again.
+
+The reference's first put of every sampler writes 0.0 (its belief variable
+starts at 0 and is put before the first S_T samples are averaged);
+``first_put_zero=True`` reproduces that, by default the first put is the
+update from the first S_T samples.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from swarm_decision_env.baselines.primitives import beacon_zone
+from swarm_decision_env.baselines.stigmergy import aggregates
+from swarm_decision_env.baselines.zone_cycle import (
+    GOAL_NEST,
+    GOAL_ZONE,
+    KEY_A,
+    KEY_B,
+    ZONE_A,
+    ZONE_B,
+    ZONE_NONE,
+    ZoneCyclePolicy,
+    check_int,
+    check_range,
+)
+
+from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
+from swarm_decision_env.observation import ObservationLayout
+
+GO_TO_ZONE = 0
+SAMPLE = 1
+NETWORK = 2
+STATE_NAMES = ("GO_TO_ZONE", "SAMPLE", "NETWORK")
+
+
+class DivisionOfLabor(ZoneCyclePolicy):
+    """The Division of Labor strategy, vectorised over robots.
+
+    Args:
+        samples: S_T, ground samples per update (50).
+        weight: w in x <- x + w (belief - x) (0.9).
+        roles: Role cycle over ids: robot i takes ``roles[i % len(roles)]``,
+            "A" (sample zone A), "B" (sample zone B) or "nest" (networker)
+            (the study: ("A", "B", "nest")).
+        networker_read_every: A networker gets both aggregates (queues QUERYs)
+            every this many ticks (1: "constantly keeps track").
+        first_put_zero: Reproduce the reference's first put of 0.0.
+        diffusion_speed: Diffusion speed, fraction of max speed (1.0).
+        taxis_speed: Phototaxis speed, fraction of max speed (1.0).
+        avoidance_speed: Collision-avoidance speed, fraction of max speed (1.0).
+        avoid_length: Avoidance threshold on the obstacle-vector length (0.10).
+        avoid_angle_deg: Avoidance threshold on its angle, degrees (7.5).
+        max_goal_angle_deg: Turn limit of the goal vectors, degrees (89; None
+            for none), a workaround of the env's hard-turn overshoot.
+
+    Attributes:
+        opinion: Declared opinion per robot (0 undecided, 1 A, 2 B).
+        puts: Puts made per robot.
+    """
+
+    name = "division_of_labor"
+
+    def __init__(
+        self,
+        samples: int = 50,
+        weight: float = 0.9,
+        roles: Sequence[str] = ("A", "B", "nest"),
+        networker_read_every: int = 1,
+        first_put_zero: bool = False,
+        diffusion_speed: float = 1.0,
+        taxis_speed: float = 1.0,
+        avoidance_speed: float = 1.0,
+        avoid_length: float = AVOID_LENGTH,
+        avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
+        max_goal_angle_deg: float | None = 89.0,
+    ) -> None:
+        check_range("weight", weight, 0.0, 1.0)
+        check_int("networker_read_every", networker_read_every, 1)
+        roles = tuple(roles)
+        if not roles or any(r not in _ROLE_ZONE for r in roles):
+            raise ValueError(
+                f"roles={roles!r} is not allowed: a non-empty sequence of {list(_ROLE_ZONE)}"
+            )
+        self.weight = float(weight)
+        self.roles = roles
+        self.networker_read_every = networker_read_every
+        self.first_put_zero = bool(first_put_zero)
+        super().__init__(
+            samples,
+            diffusion_speed,
+            taxis_speed,
+            avoidance_speed,
+            avoid_length,
+            avoid_angle_deg,
+            max_goal_angle_deg,
+        )
+
+    def _allocate(self, n: int) -> None:
+        super()._allocate(n)
+        self.opinion = np.zeros(n, np.int8)
+        self.puts = np.zeros(n, np.int64)
+        self.ticks = np.zeros(n, np.int64)
+
+    def reset(
+        self, agents: Sequence[str], layout: ObservationLayout, seed: int | None = None
+    ) -> None:
+        """Start an episode: roles from the ids, every opinion undecided.
+
+        Args:
+            agents: Agent names (``robot_<id>``), in observation row order.
+            layout: The env's observation layout.
+            seed: Seed of the policy's generator (unused: the strategy draws nothing).
+        """
+        super().reset(agents, layout, seed)
+        zone_of_role = np.array([_ROLE_ZONE[r] for r in self.roles], np.int8)
+        self.zone[:] = zone_of_role[self.ids % len(self.roles)]
+        self.state[:] = np.where(self.zone == ZONE_NONE, NETWORK, GO_TO_ZONE)
+
+    def act(self, observations: np.ndarray) -> SwarmAction:
+        """Advance every robot's state machine by one tick and return the actions."""
+        obs = np.asarray(observations)
+        layout = self.layout
+        here = beacon_zone(layout, obs)
+        state = self.state
+        state[(state == GO_TO_ZONE) & (here == self.zone)] = SAMPLE
+        sampling = (state == SAMPLE) & (here == self.zone)
+        done = self.sampler.add(sampling, layout.field(obs, "ground"))
+        agg = aggregates(layout, obs)
+        action = self._idle()
+        if done.any():
+            self.belief[done] = self.sampler.belief()[done]
+            self.sampler.clear(done)
+            rows = np.flatnonzero(done)
+            key = np.where(self.zone[rows] == ZONE_A, KEY_A, KEY_B)
+            x = agg[rows, key]
+            value = x + self.weight * (self.belief[rows] - x)
+            if self.first_put_zero:
+                value = np.where(self.puts[rows] == 0, 0.0, value)
+            action.put[rows, key] = True
+            action.put_value[rows, key] = value
+            agg[rows, key] = value  # the own replica holds the new value after the put
+            self.puts[rows] += 1
+        reading = done | ((state == NETWORK) & (self.ticks % self.networker_read_every == 0))
+        action.get[reading, KEY_A] = True
+        action.get[reading, KEY_B] = True
+        self.opinion[reading & (agg[:, 0] > agg[:, 1])] = ZONE_A
+        self.opinion[reading & (agg[:, 1] > agg[:, 0])] = ZONE_B
+        self.ticks += 1
+        goal_kind = np.where(state == NETWORK, GOAL_NEST, GOAL_ZONE)
+        action.move = self._drive(obs, goal_kind, here)
+        action.opinion = self.opinion.astype(np.int64)
+        return action
+
+
+_ROLE_ZONE = {"A": ZONE_A, "B": ZONE_B, "nest": ZONE_NONE}

@@ -1,0 +1,140 @@
+"""Stigmergy: the Honey Bee cycle with the aggregates kept in the virtual stigmergy.
+
+The study's versioned-communication strategy (its Approach, "Stigmergy";
+DESIGN.md section 4). The cycle is Honey Bee's (go to the assigned zone,
+sample S_T, return to the nest) but the nest wait is a fixed W_T = 50 ticks
+and nothing is broadcast. At wait tick 45 a robot reads its own zone's
+aggregate x from its stigmergy replica (key 0 holds zone A's, key 1 zone B's;
+the read is a ``get``, which queues a QUERY) and puts
+x + w (belief - x) with w = 0.9. At the end of W_T it gets both aggregates and
+follows the larger (ties keep its zone).
+
+An aggregate the replica does not hold yet reads 0.0, as the reference's
+``stigmergy.get`` of a missing key does (``nil`` compared as 0.0).
+
+The reference's decision is two strict comparisons (A larger -> A, B larger
+-> B), so a tie leaves the robot in no group; ``tie_leaves_no_group=True``
+reproduces that: the robot declares no opinion, stays in the nest and decides
+again every W_T ticks until the aggregates differ. By default a tie keeps the
+robot's zone.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from swarm_decision_env.baselines.travel_cycle import WAIT, TravelCyclePolicy
+from swarm_decision_env.baselines.zone_cycle import (
+    KEY_A,
+    KEY_B,
+    ZONE_A,
+    ZONE_B,
+    ZONE_NONE,
+    check_int,
+    check_range,
+)
+
+from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
+from swarm_decision_env.observation import ObservationLayout
+
+
+def aggregates(layout: ObservationLayout, observations: np.ndarray) -> np.ndarray:
+    """Return each robot's local replica of (agg A, agg B), unknown keys as 0.0, shape (N, 2)."""
+    known = layout.field(observations, "stig_known")[:, [KEY_A, KEY_B]] > 0.5
+    value = layout.field(observations, "stig_value")[:, [KEY_A, KEY_B]].astype(np.float64)
+    return np.where(known, value, 0.0)
+
+
+class Stigmergy(TravelCyclePolicy):
+    """The Stigmergy strategy, vectorised over robots.
+
+    Args:
+        samples: S_T, ground samples per belief (50).
+        wait_ticks: W_T, the fixed nest wait in ticks (50).
+        update_tick: Wait tick at which the own zone's aggregate is read and
+            updated (45).
+        weight: w in x <- x + w (belief - x) (0.9).
+        tie_leaves_no_group: Reproduce the reference's tie bug (see the module
+            docstring); False keeps the zone on a tie.
+        diffusion_speed: Diffusion speed, fraction of max speed (1.0).
+        taxis_speed: Phototaxis speed, fraction of max speed (1.0).
+        avoidance_speed: Collision-avoidance speed, fraction of max speed (1.0).
+        avoid_length: Avoidance threshold on the obstacle-vector length (0.10).
+        avoid_angle_deg: Avoidance threshold on its angle, degrees (7.5).
+        max_goal_angle_deg: Turn limit of the goal vectors, degrees (89; None
+            for none), a workaround of the env's hard-turn overshoot.
+    """
+
+    name = "stigmergy"
+
+    def __init__(
+        self,
+        samples: int = 50,
+        wait_ticks: int = 50,
+        update_tick: int = 45,
+        weight: float = 0.9,
+        tie_leaves_no_group: bool = False,
+        diffusion_speed: float = 1.0,
+        taxis_speed: float = 1.0,
+        avoidance_speed: float = 1.0,
+        avoid_length: float = AVOID_LENGTH,
+        avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
+        max_goal_angle_deg: float | None = 89.0,
+    ) -> None:
+        check_int("wait_ticks", wait_ticks, 1)
+        check_int("update_tick", update_tick, 0)
+        if update_tick >= wait_ticks:
+            raise ValueError(
+                f"update_tick={update_tick!r} is out of range: "
+                f"allowed [0, wait_ticks - 1 = {wait_ticks - 1}]"
+            )
+        check_range("weight", weight, 0.0, 1.0)
+        self.wait_ticks_fixed = wait_ticks
+        self.update_tick = update_tick
+        self.weight = float(weight)
+        self.tie_leaves_no_group = bool(tie_leaves_no_group)
+        super().__init__(
+            samples,
+            diffusion_speed,
+            taxis_speed,
+            avoidance_speed,
+            avoid_length,
+            avoid_angle_deg,
+            max_goal_angle_deg,
+        )
+
+    def _wait_ticks(self, belief: np.ndarray) -> np.ndarray:
+        return np.full(belief.shape, self.wait_ticks_fixed, np.int64)
+
+    def _wait_tick(self, observations: np.ndarray, action: SwarmAction, mask: np.ndarray) -> None:
+        update = mask & (self.timer == self.update_tick) & (self.zone != ZONE_NONE)
+        if not update.any():
+            return
+        key = np.where(self.zone == ZONE_A, KEY_A, KEY_B)
+        agg = aggregates(self.layout, observations)
+        rows = np.flatnonzero(update)
+        x = agg[rows, key[rows]]
+        action.get[rows, key[rows]] = True
+        action.put[rows, key[rows]] = True
+        action.put_value[rows, key[rows]] = x + self.weight * (self.belief[rows] - x)
+
+    def _decide(self, observations: np.ndarray, action: SwarmAction, mask: np.ndarray) -> None:
+        action.get[mask, KEY_A] = True
+        action.get[mask, KEY_B] = True
+        agg = aggregates(self.layout, observations)
+        a_larger = mask & (agg[:, 0] > agg[:, 1])
+        b_larger = mask & (agg[:, 1] > agg[:, 0])
+        if self.tie_leaves_no_group:
+            self.zone[mask] = ZONE_NONE
+        self.zone[a_larger] = ZONE_A
+        self.zone[b_larger] = ZONE_B
+
+    def _restart(self, mask: np.ndarray) -> None:
+        # A robot in no group (only with tie_leaves_no_group) waits again in the nest.
+        lost = mask & (self.zone == ZONE_NONE)
+        super()._restart(mask & ~lost)
+        self.state[lost] = WAIT
+        self.timer[lost] = 0
+        self.wait_length[lost] = self.wait_ticks_fixed

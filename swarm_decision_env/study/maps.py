@@ -192,7 +192,8 @@ def save_maps(path: str | Path, maps: Mapping[str, np.ndarray]) -> None:
     """Write one episode's maps to ``path`` (.npz), atomically."""
     p = Path(path)
     tmp = p.with_name(p.name + ".tmp.npz")
-    np.savez_compressed(tmp, **{k: np.asarray(v) for k, v in maps.items()})
+    arrays: dict[str, Any] = {k: np.asarray(v) for k, v in maps.items()}
+    np.savez_compressed(tmp, **arrays)
     tmp.replace(p)
 
 

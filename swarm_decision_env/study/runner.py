@@ -48,7 +48,9 @@ class SweepSummary:
     robot_ticks: int
 
 
-def run_task(task: Task, maps: MapSpec | None = None) -> tuple[dict[str, Any], dict[str, Any] | None]:
+def run_task(
+    task: Task, maps: MapSpec | None = None
+) -> tuple[dict[str, Any], dict[str, Any] | None]:
     """Run one episode; return its row and its maps (or None).
 
     An exception in the episode is caught and recorded in the row's

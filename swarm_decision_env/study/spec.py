@@ -35,7 +35,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import tomllib
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -278,7 +277,9 @@ def _validate_maps(maps: MapSpec) -> None:
         raise SpecError("[maps] intervals is empty")
     for name, (ts, tf) in maps.intervals.items():
         if not 0.0 <= ts < tf <= 1.0:
-            raise SpecError(f"[maps] interval {name!r} = [{ts}, {tf}] must satisfy 0 <= T_s < T_f <= 1")
+            raise SpecError(
+                f"[maps] interval {name!r} = [{ts}, {tf}] must satisfy 0 <= T_s < T_f <= 1"
+            )
     for s in maps.subsets:
         if s not in SUBSETS:
             raise SpecError(f"[maps] unknown subset {s!r}; known subsets: {sorted(SUBSETS)}")
@@ -347,6 +348,11 @@ def load_spec(path: str | Path) -> SweepSpec:
     Raises:
         SpecError: If the file cannot be read or parsed, or is malformed.
     """
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10: the same parser as the tomli package
+        import tomli as tomllib  # type: ignore[no-redef]
+
     p = Path(path)
     try:
         data = tomllib.loads(p.read_text())

@@ -1,0 +1,119 @@
+"""The ``sweep``, ``plot`` and ``report`` subcommands of ``swarm-decision``.
+
+Examples::
+
+    swarm-decision sweep --preset paper --out results/
+    swarm-decision sweep --spec my.toml --out results/ --maps --workers 8
+    swarm-decision sweep --preset paper --out results/ --backend ray --address auto
+    swarm-decision plot results/
+    swarm-decision report results/
+
+The same commands run as ``python -m swarm_decision_env.study ...``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from swarm_decision_env.study.results import ResultsError
+from swarm_decision_env.study.spec import PRESETS, SpecError
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from swarm_decision_env.study.runner import run_sweep
+    from swarm_decision_env.study.spec import load_spec, preset
+
+    try:
+        spec = load_spec(args.spec) if args.spec else preset(args.preset)
+        if args.maps:
+            spec = spec.with_maps(True)
+        summary = run_sweep(
+            spec,
+            args.out,
+            backend=args.backend,
+            workers=args.workers,
+            address=args.address,
+            retry_errors=args.retry_errors,
+            progress=not args.no_progress,
+        )
+    except (SpecError, ResultsError, ValueError) as exc:
+        print(f"swarm-decision sweep: error: {exc}", file=sys.stderr)
+        return 2
+    rate = summary.ran / summary.wall_time_s * 3600 if summary.wall_time_s > 0 else 0.0
+    print(
+        f"sweep {spec.name}: {summary.total} episodes, {summary.skipped} already done, "
+        f"{summary.ran} run ({summary.errors} raised) in {summary.wall_time_s:.1f} s "
+        f"({rate:.0f} episodes/h) -> {args.out}"
+    )
+    return 1 if summary.errors else 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from swarm_decision_env.study.figures import plot
+
+    try:
+        paths = plot(args.results)
+    except ResultsError as exc:
+        print(f"swarm-decision plot: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {len(paths)} files to {args.results}/figures")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from swarm_decision_env.study.report import write_report
+
+    try:
+        path = write_report(args.results)
+    except ResultsError as exc:
+        print(f"swarm-decision report: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {path}")
+    return 0
+
+
+def register(subparsers: Any) -> None:
+    """Add ``sweep``, ``plot`` and ``report`` to the ``swarm-decision`` parser."""
+    p = subparsers.add_parser(
+        "sweep", help="run a sweep of episodes into a Parquet results folder",
+        description="Run policy x env keywords x seeds; resumes, skipping rows already there.",
+    )
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--preset", choices=PRESETS, help="a built-in sweep")
+    src.add_argument("--spec", help="a sweep file (TOML), see docs/study.md")
+    p.add_argument("--out", required=True, help="results folder (created if missing)")
+    p.add_argument("--backend", choices=("process", "ray"), default="process",
+                   help="local process pool (default) or Ray")
+    p.add_argument("--address", default=None,
+                   help="Ray cluster address (e.g. auto, ray://host:10001); default: a local one")
+    p.add_argument("--workers", type=int, default=None,
+                   help="parallel episodes (default: the number of cores)")
+    p.add_argument("--maps", action="store_true",
+                   help="record the congestion maps (stagnation, movement change)")
+    p.add_argument("--retry-errors", action="store_true",
+                   help="re-run episodes whose rows recorded an error")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(func=_sweep)
+
+    p = subparsers.add_parser("plot", help="draw the study's figures from a results folder")
+    p.add_argument("results", help="results folder written by `sweep`")
+    p.set_defaults(func=_plot)
+
+    p = subparsers.add_parser("report", help="write a Markdown report checking the findings")
+    p.add_argument("results", help="results folder written by `sweep`")
+    p.set_defaults(func=_report)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``sweep``, ``plot`` or ``report`` on their own; return the exit status."""
+    parser = argparse.ArgumentParser(prog="python -m swarm_decision_env.study")
+    register(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,205 @@
+"""The paper's findings as checks on a results table.
+
+Each check returns a :class:`Verdict`: ``holds``, ``does not hold`` or
+``not enough data``, with the numbers behind it. Times are compared as the
+median over seeds of the *censored* convergence time: a run that did not
+converge counts as the time limit (``max_cycles / 10`` s), which keeps the
+median honest while fewer than half of the runs fail.
+
+The findings come from the Results section (inferences (1)-(4)) and the
+caption of its Fig. 3.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+HB, STIG, DOL = "honey_bee", "stigmergy", "division_of_labor"
+HOLDS, FAILS, NO_DATA = "holds", "does not hold", "not enough data"
+
+
+@dataclass
+class Verdict:
+    """The outcome of one finding's check.
+
+    Attributes:
+        key: Short identifier.
+        title: The finding, as the paper states it.
+        source: Where in the paper it comes from.
+        verdict: ``holds``, ``does not hold`` or ``not enough data``.
+        evidence: The numbers behind the verdict (Markdown).
+    """
+
+    key: str
+    title: str
+    source: str
+    verdict: str
+    evidence: str
+
+
+def prepare(df: pd.DataFrame) -> pd.DataFrame:
+    """Add ``time_s``: convergence time, or the time limit if not converged."""
+    out = df.copy()
+    limit = out["max_cycles"].astype(float) / 10.0
+    out["time_s"] = np.where(out["converged"].astype(bool),
+                             out["convergence_time_s"].astype(float), limit)
+    return out
+
+
+def _median(df: pd.DataFrame, label: str, col: str) -> float:
+    return float(df.loc[df["label"] == label, col].median())
+
+
+def _have(df: pd.DataFrame, *labels: str) -> bool:
+    return all((df["label"] == lab).any() for lab in labels)
+
+
+def _fmt(x: float) -> str:
+    return "n/a" if not np.isfinite(x) else f"{x:.4g}"
+
+
+def _faster_than_hb(df: pd.DataFrame) -> tuple[str, str]:
+    if not _have(df, HB, STIG, DOL):
+        return NO_DATA, "needs honey_bee, stigmergy and division_of_labor runs"
+    hb, st, dl = (_median(df, s, "time_s") for s in (HB, STIG, DOL))
+    per_r = df.groupby(["comm_range", "label"])["time_s"].median().unstack()
+    rows = [f"R = {r} m: " + ", ".join(f"{c} {_fmt(per_r.loc[r, c])} s"
+                                       for c in (HB, STIG, DOL) if c in per_r.columns)
+            for r in per_r.index]
+    ev = (f"median time over all N and R: honey_bee {_fmt(hb)} s, stigmergy {_fmt(st)} s, "
+          f"division_of_labor {_fmt(dl)} s; " + "; ".join(rows))
+    return (HOLDS if st < hb and dl < hb else FAILS), ev
+
+
+def _hb_fails_dense_short(df: pd.DataFrame) -> tuple[str, str]:
+    hb = df[df["label"] == HB]
+    dense = hb[(hb["n_robots"] >= 120) & (hb["comm_range"] <= 0.8)]
+    rest = hb[hb["n_robots"] <= 60]
+    if dense.empty or rest.empty:
+        return NO_DATA, "needs honey_bee runs at N >= 120 with R <= 0.8 and at N <= 60"
+    fail_dense = 1.0 - dense["converged"].mean()
+    fail_rest = 1.0 - rest["converged"].mean()
+    cells = dense.groupby(["n_robots", "comm_range"])["converged"].agg(["size", "sum"])
+    detail = ", ".join(f"N={n} R={r}: {int(c['size'] - c['sum'])}/{int(c['size'])} failed"
+                       for (n, r), c in cells.iterrows())
+    ev = (f"non-convergence at N >= 120, R <= 0.8: {fail_dense:.0%} ({detail}); "
+          f"at N <= 60: {fail_rest:.0%}")
+    return (HOLDS if fail_dense >= 0.5 and fail_dense > fail_rest else FAILS), ev
+
+
+def _versioned_always_converge(df: pd.DataFrame) -> tuple[str, str]:
+    sub = df[df["label"].isin([STIG, DOL])]
+    if sub.empty:
+        return NO_DATA, "needs stigmergy or division_of_labor runs"
+    parts = []
+    ok = True
+    for lab, g in sub.groupby("label"):
+        good = int((g["converged"] & g["correct"]).sum())
+        parts.append(f"{lab}: {good}/{len(g)} converged to the better zone")
+        ok &= good == len(g)
+    return (HOLDS if ok else FAILS), "; ".join(parts)
+
+
+def _dol_lowest(df: pd.DataFrame) -> tuple[str, str]:
+    if not _have(df, HB, STIG, DOL):
+        return NO_DATA, "needs all three strategies"
+    t = {s: _median(df, s, "time_s") for s in (HB, STIG, DOL)}
+    a = {s: _median(df, s, "collision_time_per_robot_s") for s in (HB, STIG, DOL)}
+    ev = ("median time: " + ", ".join(f"{s} {_fmt(v)} s" for s, v in t.items())
+          + "; median avoidance per robot: " + ", ".join(f"{s} {_fmt(v)} s" for s, v in a.items()))
+    lowest = t[DOL] <= min(t.values()) and a[DOL] <= min(a.values())
+    return (HOLDS if lowest else FAILS), ev
+
+
+def _dol_more_conflicts(df: pd.DataFrame) -> tuple[str, str]:
+    if not _have(df, STIG, DOL):
+        return NO_DATA, "needs stigmergy and division_of_labor runs"
+    st, dl = _median(df, STIG, "conflicts_per_robot"), _median(df, DOL, "conflicts_per_robot")
+    common = sorted(set(df.loc[df["label"] == STIG, "n_robots"])
+                    & set(df.loc[df["label"] == DOL, "n_robots"]))
+    m = df[df["n_robots"].isin(common)].groupby(["n_robots", "label"])["conflicts_per_robot"]
+    med = m.median().unstack()
+    same = "; ".join(f"N={n}: stigmergy {_fmt(med.loc[n, STIG])}, division_of_labor "
+                     f"{_fmt(med.loc[n, DOL])}" for n in common)
+    ev = (f"median conflicts per robot: stigmergy {_fmt(st)}, division_of_labor {_fmt(dl)}"
+          + (f"; at the shared N: {same}" if common else ""))
+    return (HOLDS if dl > st else FAILS), ev
+
+
+def _u_shape(df: pd.DataFrame) -> tuple[str, str]:
+    curves = []
+    for (lab, r), g in df.groupby(["label", "comm_range"]):
+        med = g.groupby("n_robots")["time_s"].median()
+        if len(med) >= 3 and med.index.min() < 20 and med.index.max() > 60:
+            curves.append((lab, r, med))
+    if not curves:
+        return NO_DATA, "needs, per strategy and range, at least 3 N spanning N < 20 and N > 60"
+    good = 0
+    parts = []
+    for lab, r, med in curves:
+        n_best = int(med.idxmin())
+        u = 20 <= n_best <= 60 and med.iloc[0] > med.min() and med.iloc[-1] > med.min()
+        good += u
+        parts.append(f"{lab} R={r}: minimum {_fmt(float(med.min()))} s at N={n_best}"
+                     f"{' (U)' if u else ''}")
+    ev = (f"{good}/{len(curves)} curves have their minimum at 20 <= N <= 60 and rise on "
+          "both sides: " + "; ".join(parts))
+    return (HOLDS if 2 * good > len(curves) else FAILS), ev
+
+
+def _range_trend(df: pd.DataFrame, label: str, col: str, n_min: int, lower: bool,
+                 unit: str) -> tuple[str, str]:
+    sub = df[(df["label"] == label) & (df["n_robots"] > n_min)]
+    med = sub.groupby(["n_robots", "comm_range"])[col].median().unstack()
+    med = med.dropna(axis=0, how="any") if not med.empty else med
+    if med.empty or med.shape[1] < 2:
+        return NO_DATA, f"needs {label} runs at two or more ranges for the same N > {n_min}"
+    r_lo, r_hi = med.columns.min(), med.columns.max()
+    better = (med[r_hi] < med[r_lo]) if lower else (med[r_hi] > med[r_lo])
+    parts = "; ".join(f"N={n}: {_fmt(med.loc[n, r_lo])} -> {_fmt(med.loc[n, r_hi])}{unit}"
+                      for n in med.index)
+    ev = (f"{col} median at R={r_lo} -> R={r_hi}: {parts} "
+          f"({int(better.sum())}/{len(better)} N in the expected direction)")
+    return (HOLDS if 2 * int(better.sum()) > len(better) else FAILS), ev
+
+
+FINDINGS: list[tuple[str, str, str, Callable[[pd.DataFrame], tuple[str, str]]]] = [
+    ("faster_than_honey_bee", "Stigmergy and Division of Labor converge faster than Honey Bee",
+     "inference (1), Fig. 3", _faster_than_hb),
+    ("honey_bee_dense_short_range",
+     "Honey Bee fails to converge at high density and short range",
+     "Fig. 3 caption (N=120, R=0.4; N=150, R in {0.4, 0.8})", _hb_fails_dense_short),
+    ("versioned_always_converge",
+     "Every Stigmergy and Division of Labor run converges to the better zone",
+     "Fig. 3 caption", _versioned_always_converge),
+    ("dol_lowest_time_avoidance",
+     "Division of Labor has the lowest convergence time and avoidance time",
+     "inference (3)", _dol_lowest),
+    ("dol_more_conflicts", "Division of Labor has more conflicts than Stigmergy",
+     "inference (3)", _dol_more_conflicts),
+    ("u_shaped_time", "Total time is U-shaped in N, with an optimum near 20-60 robots",
+     "Fig. 3 caption", _u_shape),
+    ("range_helps_honey_bee", "A longer radio range shortens Honey Bee's convergence time",
+     "inference (4)",
+     lambda df: _range_trend(df, HB, "time_s", 0, True, " s")),
+    ("range_raises_stigmergy_conflicts",
+     "A longer radio range raises Stigmergy conflicts for N > 60",
+     "inference (4)",
+     lambda df: _range_trend(df, STIG, "conflicts_per_robot", 60, False, "")),
+]
+
+
+def check_all(df: pd.DataFrame) -> list[Verdict]:
+    """Check every finding against the rows of finished episodes."""
+    if df.empty:
+        return [Verdict(k, t, s, NO_DATA, "no finished episodes") for k, t, s, _ in FINDINGS]
+    data = prepare(df)
+    out = []
+    for key, title, source, fn in FINDINGS:
+        verdict, evidence = fn(data)
+        out.append(Verdict(key, title, source, verdict, evidence))
+    return out

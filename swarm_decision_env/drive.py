@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 NO_TURN = 0
 SOFT_TURN = 1
@@ -23,6 +24,7 @@ SOFT_TURN_ANGLE = math.radians(70.0)
 HARD_TURN_ANGLE = math.radians(90.0)
 
 
+@njit(cache=True)
 def wheel_speeds(
     goal: np.ndarray, turning: np.ndarray, max_speed: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -37,21 +39,35 @@ def wheel_speeds(
     Returns:
         Left and right wheel speeds in m/s, each of shape (N,).
     """
-    angle = np.arctan2(goal[:, 1], goal[:, 0])
-    abs_angle = np.abs(angle)
-    base = np.minimum(np.hypot(goal[:, 0], goal[:, 1]), max_speed)
-    turning[abs_angle <= NO_TURN_ANGLE] = NO_TURN
-    turning[abs_angle > HARD_TURN_ANGLE] = HARD_TURN
-    turning[(turning == NO_TURN) & (abs_angle > SOFT_TURN_ANGLE)] = SOFT_TURN
-    factor = (HARD_TURN_ANGLE - abs_angle) / HARD_TURN_ANGLE
-    slow = np.where(turning == SOFT_TURN, base * factor, base)
-    fast = np.where(turning == SOFT_TURN, base * (2.0 - factor), base)
-    hard = turning == HARD_TURN
-    slow[hard] = -max_speed
-    fast[hard] = max_speed
-    left_turn = angle > 0.0
-    left = np.where(left_turn, slow, fast)
-    right = np.where(left_turn, fast, slow)
+    n = goal.shape[0]
+    left = np.empty(n)
+    right = np.empty(n)
+    for i in range(n):
+        angle = math.atan2(goal[i, 1], goal[i, 0])
+        abs_angle = abs(angle)
+        base = min(math.hypot(goal[i, 0], goal[i, 1]), max_speed)
+        if abs_angle <= NO_TURN_ANGLE:
+            turning[i] = NO_TURN
+        elif abs_angle > HARD_TURN_ANGLE:
+            turning[i] = HARD_TURN
+        elif turning[i] == NO_TURN and abs_angle > SOFT_TURN_ANGLE:
+            turning[i] = SOFT_TURN
+        if turning[i] == HARD_TURN:
+            slow = -max_speed
+            fast = max_speed
+        elif turning[i] == SOFT_TURN:
+            factor = (HARD_TURN_ANGLE - abs_angle) / HARD_TURN_ANGLE
+            slow = base * factor
+            fast = base * (2.0 - factor)
+        else:
+            slow = base
+            fast = base
+        if angle > 0.0:  # turn left: the left wheel is the slow one
+            left[i] = slow
+            right[i] = fast
+        else:
+            left[i] = fast
+            right[i] = slow
     return left, right
 
 

@@ -40,18 +40,6 @@ def _bin(
     return cx, cy, starts, order, ncell
 
 
-@njit(cache=True, inline="always")
-def _insertion_sort(a: np.ndarray, lo: int, hi: int) -> None:
-    # Rows are short (tens of ids): insertion sort beats numba's general sort here.
-    for i in range(lo + 1, hi):
-        v = a[i]
-        j = i - 1
-        while j >= lo and a[j] > v:
-            a[j + 1] = a[j]
-            j -= 1
-        a[j + 1] = v
-
-
 @njit(cache=True)
 def _scan(
     pos: np.ndarray, r2: float, starts: np.ndarray, order: np.ndarray, ncell: int,
@@ -120,20 +108,24 @@ def neighbour_lists(
     n = pos.shape[0]
     pa, pb = _pairs(pos, radius, half)
     m = pa.shape[0]
+    # Two stable counting sorts (by neighbour id, then by row) give sorted rows.
     counts = np.zeros(n + 1, np.int64)
     for p in range(m):
         counts[pa[p] + 1] += 1
         counts[pb[p] + 1] += 1
     indptr = np.cumsum(counts)
-    fill = indptr[:-1].copy()
-    indices = np.empty(indptr[n], np.int64)
+    by_col = indptr[:-1].copy()  # a point's neighbour count equals its column count
+    rows = np.empty(2 * m, np.int64)
     for p in range(m):
-        a = pa[p]
-        b = pb[p]
-        indices[fill[a]] = b
-        fill[a] += 1
-        indices[fill[b]] = a
-        fill[b] += 1
-    for i in range(n):
-        _insertion_sort(indices, indptr[i], indptr[i + 1])
+        rows[by_col[pb[p]]] = pa[p]
+        by_col[pb[p]] += 1
+        rows[by_col[pa[p]]] = pb[p]
+        by_col[pa[p]] += 1
+    fill = indptr[:-1].copy()
+    indices = np.empty(2 * m, np.int64)
+    for col in range(n):
+        for q in range(indptr[col], indptr[col + 1]):
+            row = rows[q]
+            indices[fill[row]] = col
+            fill[row] += 1
     return indptr, indices

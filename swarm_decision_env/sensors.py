@@ -28,6 +28,8 @@ SENSOR_ANGLES = np.arange(8) * (math.pi / 4.0)
 PROXIMITY_RANGE = 0.12
 PROXIMITY_SATURATION = 0.04
 CONTACT_TOLERANCE = 1e-3  # gap (m) under which two bodies count as touching
+_RING_COS = np.cos(SENSOR_ANGLES)
+_RING_SIN = np.sin(SENSOR_ANGLES)
 GROUND_SENSORS = np.array([[0.0614, 0.01], [0.0614, -0.01], [0.0206, 0.059], [0.0206, -0.059]])
 
 
@@ -90,10 +92,11 @@ def proximity_and_contact(
             dy = pos[j, 1] - py
             if dx * dx + dy * dy < (2.0 * r + CONTACT_TOLERANCE) ** 2:
                 contact[i] = True
+        c0 = math.cos(heading[i])
+        s0 = math.sin(heading[i])
         for k in range(8):
-            a = heading[i] + k * (math.pi / 4.0)
-            ux = math.cos(a)
-            uy = math.sin(a)
+            ux = c0 * _RING_COS[k] - s0 * _RING_SIN[k]
+            uy = s0 * _RING_COS[k] + c0 * _RING_SIN[k]
             ox = px + r * ux
             oy = py + r * uy
             best = _wall_hit(ox, oy, ux, uy, half)
@@ -116,26 +119,51 @@ def proximity_and_contact(
     return out, contact
 
 
+@njit(cache=True)
 def light_readings(pos: np.ndarray, heading: np.ndarray, light: np.ndarray) -> np.ndarray:
     """Return the 8 light readings of every robot, shape (N, 8), in [0, 1]."""
-    to_light = np.arctan2(light[1] - pos[:, 1], light[0] - pos[:, 0])
-    sensor_dir = heading[:, None] + SENSOR_ANGLES[None, :]
-    d = np.angle(np.exp(1j * (to_light[:, None] - sensor_dir)))
-    return np.clip(1.0 - 2.0 * np.abs(d) / math.pi, 0.0, 1.0).astype(np.float32)
+    n = pos.shape[0]
+    out = np.empty((n, 8), np.float32)
+    for i in range(n):
+        to_light = math.atan2(light[1] - pos[i, 1], light[0] - pos[i, 0])
+        for k in range(8):
+            d = to_light - (heading[i] + k * (math.pi / 4.0))
+            d = (d + math.pi) % (2.0 * math.pi) - math.pi  # wrap to [-pi, pi)
+            out[i, k] = max(0.0, min(1.0, 1.0 - 2.0 * abs(d) / math.pi))
+    return out
 
 
+@njit(cache=True)
 def ground_points(pos: np.ndarray, heading: np.ndarray) -> np.ndarray:
     """Return the world positions of the 4 ground sensors, shape (N, 4, 2)."""
-    c = np.cos(heading)[:, None]
-    s = np.sin(heading)[:, None]
-    gx = GROUND_SENSORS[None, :, 0]
-    gy = GROUND_SENSORS[None, :, 1]
-    return np.stack([pos[:, 0:1] + c * gx - s * gy, pos[:, 1:2] + s * gx + c * gy], axis=-1)
+    n = pos.shape[0]
+    out = np.empty((n, 4, 2))
+    for i in range(n):
+        c = math.cos(heading[i])
+        s = math.sin(heading[i])
+        for k in range(4):
+            gx = GROUND_SENSORS[k, 0]
+            gy = GROUND_SENSORS[k, 1]
+            out[i, k, 0] = pos[i, 0] + c * gx - s * gy
+            out[i, k, 1] = pos[i, 1] + s * gx + c * gy
+    return out
+
+
+@njit(cache=True)
+def _beacons(pos: np.ndarray, beacons: np.ndarray, zones: np.ndarray, reach: float) -> np.ndarray:
+    n = pos.shape[0]
+    out = np.full(n, ZONE_NEST, np.int8)
+    r2 = reach * reach
+    for i in range(n):
+        for b in range(beacons.shape[0]):
+            dx = pos[i, 0] - beacons[b, 0]
+            dy = pos[i, 1] - beacons[b, 1]
+            if dx * dx + dy * dy <= r2:
+                out[i] = zones[b]
+                break
+    return out
 
 
 def beacon_heard(pos: np.ndarray, arena: Arena) -> np.ndarray:
     """Return the zone whose beacon each robot hears (ZONE_NEST if none), shape (N,)."""
-    d2 = np.sum((pos[:, None, :] - arena.beacons[None, :, :]) ** 2, axis=-1)
-    heard = d2 <= arena.beacon_range**2
-    first = np.argmax(heard, axis=1)
-    return np.where(heard.any(axis=1), arena.beacon_zone[first], ZONE_NEST).astype(np.int8)
+    return _beacons(pos, arena.beacons, arena.beacon_zone, arena.beacon_range)

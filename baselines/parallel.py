@@ -1,0 +1,78 @@
+"""Run many independent episodes on a local process pool, with a progress bar.
+
+The small engine behind ``swarm-decision compare`` and the benchmark tables:
+each :class:`EpisodeSpec` is one ``run_episode`` call; :func:`run_many` farms
+them out to ``workers`` processes (``concurrent.futures``) and yields the
+results as they finish.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from typing import Any
+
+from swarm_decision_env.baselines.evaluate import EpisodeResult, run_episode
+from tqdm import tqdm
+
+
+@dataclass(frozen=True)
+class EpisodeSpec:
+    """One episode to run.
+
+    Attributes:
+        policy: Registered policy name.
+        seed: Episode seed.
+        env_kwargs: Env keywords (``n_robots``, ``comm_range``, ...).
+        policy_params: Policy constructor keywords.
+    """
+
+    policy: str
+    seed: int
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    policy_params: dict[str, Any] = field(default_factory=dict)
+
+
+def run_spec(spec: EpisodeSpec) -> EpisodeResult:
+    """Run one episode described by ``spec`` (the pool's worker function)."""
+    return run_episode(
+        spec.policy, seed=spec.seed, policy_params=spec.policy_params, **spec.env_kwargs
+    )
+
+
+def run_many(
+    specs: Sequence[EpisodeSpec],
+    workers: int = 2,
+    progress: bool = True,
+    desc: str = "episodes",
+) -> Iterator[tuple[EpisodeSpec, EpisodeResult]]:
+    """Run every spec, ``workers`` at a time; yield (spec, result) as each finishes.
+
+    Args:
+        specs: The episodes.
+        workers: Worker processes (1 runs in this process, no pool).
+        progress: Show a tqdm progress bar on stderr.
+        desc: Label of the progress bar.
+
+    Raises:
+        ValueError: If ``workers`` < 1.
+    """
+    if workers < 1:
+        raise ValueError(f"workers={workers!r} is out of range: allowed >= 1")
+    bar = tqdm(total=len(specs), desc=desc, disable=not progress, unit="ep")
+    try:
+        if workers == 1:
+            for spec in specs:
+                result = run_spec(spec)
+                bar.update()
+                yield spec, result
+            return
+        workers = max(1, min(workers, len(specs)))
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(run_spec, spec): spec for spec in specs}
+            for future in as_completed(futures):
+                bar.update()
+                yield futures[future], future.result()
+    finally:
+        bar.close()

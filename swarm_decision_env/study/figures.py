@@ -100,7 +100,8 @@ def fig3(df: pd.DataFrame, folder: Path) -> list[Path]:
             if i == len(METRICS) - 1:
                 ax.set_xlabel("N (robots)")
             ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=8, title="x: not converged (at limit)", title_fontsize=7)
+    if axes[0][0].get_legend_handles_labels()[0]:
+        axes[0][0].legend(fontsize=8, title="x: not converged (at limit)", title_fontsize=7)
     fig.suptitle("Scalability metrics (median over seeds, IQR band)")
     return _save(fig, folder, "fig3_metrics")
 

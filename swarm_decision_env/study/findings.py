@@ -58,6 +58,14 @@ def _have(df: pd.DataFrame, *labels: str) -> bool:
     return all((df["label"] == lab).any() for lab in labels)
 
 
+def _none_converged(df: pd.DataFrame, *labels: str) -> bool:
+    sub = df[df["label"].isin(labels)] if labels else df
+    return not bool(sub["converged"].any())
+
+
+_CENSORED = "no run converged within the time limit, so times cannot be compared"
+
+
 def _fmt(x: float) -> str:
     return "n/a" if not np.isfinite(x) else f"{x:.4g}"
 
@@ -65,6 +73,8 @@ def _fmt(x: float) -> str:
 def _faster_than_hb(df: pd.DataFrame) -> tuple[str, str]:
     if not _have(df, HB, STIG, DOL):
         return NO_DATA, "needs honey_bee, stigmergy and division_of_labor runs"
+    if _none_converged(df, HB, STIG, DOL):
+        return NO_DATA, _CENSORED
     hb, st, dl = (_median(df, s, "time_s") for s in (HB, STIG, DOL))
     per_r = df.groupby(["comm_range", "label"])["time_s"].median().unstack()
     rows = [f"R = {r} m: " + ", ".join(f"{c} {_fmt(per_r.loc[r, c])} s"
@@ -107,6 +117,8 @@ def _versioned_always_converge(df: pd.DataFrame) -> tuple[str, str]:
 def _dol_lowest(df: pd.DataFrame) -> tuple[str, str]:
     if not _have(df, HB, STIG, DOL):
         return NO_DATA, "needs all three strategies"
+    if _none_converged(df, HB, STIG, DOL):
+        return NO_DATA, _CENSORED
     t = {s: _median(df, s, "time_s") for s in (HB, STIG, DOL)}
     a = {s: _median(df, s, "collision_time_per_robot_s") for s in (HB, STIG, DOL)}
     ev = ("median time: " + ", ".join(f"{s} {_fmt(v)} s" for s, v in t.items())
@@ -134,7 +146,7 @@ def _u_shape(df: pd.DataFrame) -> tuple[str, str]:
     curves = []
     for (lab, r), g in df.groupby(["label", "comm_range"]):
         med = g.groupby("n_robots")["time_s"].median()
-        if len(med) >= 3 and med.index.min() < 20 and med.index.max() > 60:
+        if len(med) >= 3 and g["converged"].any() and med.index.min() < 20 and med.index.max() > 60:
             curves.append((lab, r, med))
     if not curves:
         return NO_DATA, "needs, per strategy and range, at least 3 N spanning N < 20 and N > 60"
@@ -158,6 +170,8 @@ def _range_trend(df: pd.DataFrame, label: str, col: str, n_min: int, lower: bool
     med = med.dropna(axis=0, how="any") if not med.empty else med
     if med.empty or med.shape[1] < 2:
         return NO_DATA, f"needs {label} runs at two or more ranges for the same N > {n_min}"
+    if col == "time_s" and _none_converged(sub):
+        return NO_DATA, _CENSORED
     r_lo, r_hi = med.columns.min(), med.columns.max()
     better = (med[r_hi] < med[r_lo]) if lower else (med[r_hi] > med[r_lo])
     parts = "; ".join(f"N={n}: {_fmt(med.loc[n, r_lo])} -> {_fmt(med.loc[n, r_hi])}{unit}"

@@ -11,7 +11,7 @@ import json
 import os
 import time
 import traceback
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from multiprocessing import get_context
@@ -22,7 +22,7 @@ from tqdm import tqdm
 
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.study.results import ResultsDir, metric_columns
-from swarm_decision_env.study.spec import MapSpec, SweepSpec, Task
+from swarm_decision_env.study.spec import MapSpec, SweepSpec, Task, import_modules
 
 BACKENDS = ("process", "ray")
 
@@ -49,7 +49,7 @@ class SweepSummary:
 
 
 def run_task(
-    task: Task, maps: MapSpec | None = None
+    task: Task, maps: MapSpec | None = None, imports: Sequence[str] = ()
 ) -> tuple[dict[str, Any], dict[str, Any] | None]:
     """Run one episode; return its row and its maps (or None).
 
@@ -59,6 +59,7 @@ def run_task(
     Args:
         task: The episode.
         maps: Map settings, or None for no maps.
+        imports: Modules to import first (they register policies).
     """
     import swarm_decision_env
     from swarm_decision_env.baselines import run_episode
@@ -77,6 +78,7 @@ def run_task(
     recorder = None
     start = time.perf_counter()
     try:
+        import_modules(imports)
         if maps is not None and maps.enabled:
             from swarm_decision_env.study.maps import MapRecorder
 
@@ -104,7 +106,7 @@ def run_task(
 
 
 def _process_results(
-    tasks: list[Task], maps: MapSpec, workers: int
+    tasks: list[Task], maps: MapSpec, workers: int, imports: Sequence[str]
 ) -> Iterator[tuple[dict[str, Any], dict[str, Any] | None]]:
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
     todo = iter(tasks)
@@ -112,7 +114,7 @@ def _process_results(
     finished = False
     try:
         for task in todo:
-            running.add(pool.submit(run_task, task, maps))
+            running.add(pool.submit(run_task, task, maps, imports))
             if len(running) >= 2 * workers:
                 break
         while running:
@@ -121,7 +123,7 @@ def _process_results(
                 yield fut.result()
                 nxt = next(todo, None)
                 if nxt is not None:
-                    running.add(pool.submit(run_task, nxt, maps))
+                    running.add(pool.submit(run_task, nxt, maps, imports))
         finished = True
     finally:
         # On an interruption, do not wait for the episodes in flight.
@@ -129,7 +131,7 @@ def _process_results(
 
 
 def _ray_results(
-    tasks: list[Task], maps: MapSpec, workers: int, address: str | None
+    tasks: list[Task], maps: MapSpec, workers: int, address: str | None, imports: Sequence[str]
 ) -> Iterator[tuple[dict[str, Any], dict[str, Any] | None]]:
     import ray
 
@@ -142,7 +144,7 @@ def _ray_results(
         started = True
     try:
         remote = ray.remote(num_cpus=1)(run_task)
-        pending = [remote.remote(t, maps) for t in tasks]
+        pending = [remote.remote(t, maps, list(imports)) for t in tasks]
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             for ref in done:
@@ -211,9 +213,9 @@ def run_sweep(
     ran = errors = robot_ticks = 0
     if todo:
         stream = (
-            _ray_results(todo, spec.maps, workers, address)
+            _ray_results(todo, spec.maps, workers, address, spec.imports)
             if backend == "ray"
-            else _process_results(todo, spec.maps, workers)
+            else _process_results(todo, spec.maps, workers, spec.imports)
         )
         bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="ep", disable=not progress)
         try:

@@ -4,6 +4,7 @@ A sweep file (TOML, read with :mod:`tomllib`) looks like this::
 
     name = "my-sweep"
     seeds = 5                      # seeds 0..4, or an explicit list [0, 7, 9]
+    imports = ["mylab.policies"]   # optional: modules that register more policies
 
     [env]                          # every keyword of the env; a list is a grid axis
     comm_range = [0.4, 0.8, 1.2]
@@ -173,6 +174,9 @@ class SweepSpec:
         env: Env keywords shared by every policy; lists are grid axes.
         seeds: The episode seeds.
         maps: Congestion map settings.
+        imports: Modules imported (in the driver and in every worker) before
+            policies are built, e.g. one that calls
+            :func:`swarm_decision_env.baselines.register`.
     """
 
     name: str
@@ -180,6 +184,7 @@ class SweepSpec:
     env: Mapping[str, Any] = field(default_factory=dict)
     seeds: tuple[int, ...] = (0,)
     maps: MapSpec = field(default_factory=MapSpec)
+    imports: tuple[str, ...] = ()
 
     def tasks(self) -> list[Task]:
         """Return every episode of the sweep, in a stable order."""
@@ -204,6 +209,7 @@ class SweepSpec:
         Raises:
             SpecError: Naming the first problem found.
         """
+        import_modules(self.imports)
         if known_policies is None:
             from swarm_decision_env.baselines import names
 
@@ -222,6 +228,7 @@ class SweepSpec:
                 raise SpecError(
                     f"unknown policy {pol.name!r}; known policies: {sorted(known_policies)}"
                 )
+            _check_params(pol)
             for scope, env in (("[env]", self.env), (f"policy {pol.display!r} env", pol.env)):
                 unknown = sorted(set(env) - allowed)
                 if unknown:
@@ -247,13 +254,14 @@ class SweepSpec:
         """Return a copy with maps switched on (or off)."""
         m = self.maps
         maps = MapSpec(enabled, dict(m.intervals), tuple(m.subsets), m.cell, m.stagnation_s)
-        return SweepSpec(self.name, self.policies, self.env, self.seeds, maps)
+        return SweepSpec(self.name, self.policies, self.env, self.seeds, maps, self.imports)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the spec as plain data (the inverse of :func:`spec_from_dict`)."""
         return {
             "name": self.name,
             "seeds": list(self.seeds),
+            "imports": list(self.imports),
             "env": _jsonable(self.env),
             "policies": [
                 {"name": p.name, "label": p.display, "params": _jsonable(p.params),
@@ -268,6 +276,36 @@ class SweepSpec:
                 "stagnation_s": self.maps.stagnation_s,
             },
         }
+
+
+def import_modules(modules: Sequence[str]) -> None:
+    """Import each module (they register policies); raise SpecError naming a failure."""
+    import importlib
+
+    for m in modules:
+        try:
+            importlib.import_module(m)
+        except Exception as exc:  # noqa: BLE001 - any import failure is a spec error
+            raise SpecError(f"cannot import module {m!r} listed in `imports`: {exc}") from exc
+
+
+def _check_params(pol: PolicyEntry) -> None:
+    """Check the policy's keywords against its factory's signature (no policy is built)."""
+    import inspect
+
+    from swarm_decision_env.baselines import registry
+
+    factory = registry._REGISTRY.get(pol.name)
+    if factory is None:
+        return
+    try:
+        sig = inspect.signature(factory)
+    except (TypeError, ValueError):
+        return
+    try:
+        sig.bind(**dict(pol.params))
+    except TypeError as exc:
+        raise SpecError(f"policy {pol.display!r}: bad params {dict(pol.params)}: {exc}") from exc
 
 
 def _validate_maps(maps: MapSpec) -> None:
@@ -295,7 +333,7 @@ def spec_from_dict(data: Mapping[str, Any], name: str = "sweep") -> SweepSpec:
     Raises:
         SpecError: On a missing or malformed field, naming it.
     """
-    known = {"name", "seeds", "env", "policies", "maps"}
+    known = {"name", "seeds", "env", "policies", "maps", "imports"}
     extra = sorted(set(data) - known)
     if extra:
         raise SpecError(f"unknown top-level field(s) {extra}; allowed: {sorted(known)}")
@@ -339,7 +377,11 @@ def spec_from_dict(data: Mapping[str, Any], name: str = "sweep") -> SweepSpec:
         cell=float(m.get("cell", 0.2)),
         stagnation_s=float(m.get("stagnation_s", 1.0)),
     )
-    return SweepSpec(str(data.get("name", name)), tuple(entries), dict(env), seeds, maps)
+    imports = data.get("imports", [])
+    if not isinstance(imports, list) or not all(isinstance(m, str) for m in imports):
+        raise SpecError(f"imports must be a list of module names, got {imports!r}")
+    return SweepSpec(str(data.get("name", name)), tuple(entries), dict(env), seeds, maps,
+                     tuple(imports))
 
 
 def load_spec(path: str | Path) -> SweepSpec:
@@ -385,8 +427,9 @@ def preset(name: str) -> SweepSpec:
       Stigmergy over N in {2, ..., 150}, Division of Labor over
       N in {3, ..., 150}, R in {0.4, 0.8, 1.2}, 30 seeds, the full 6000 s
       limit and every other keyword at its reference default: 2,970 episodes.
-    - ``quick``: a few minutes on 2 cores: N in {4, 20, 60} (DoL {6, 24, 60}),
-      R in {0.4, 1.2}, 2 seeds, limit 1500 s (15,000 ticks).
+    - ``quick``: a few minutes on 2 cores: N in {4, 20, 60, 120}
+      (DoL {6, 24, 60, 120}), R in {0.4, 1.2}, 3 seeds, limit 600 s
+      (6,000 ticks, a tenth of the study's): 72 episodes.
     - ``smoke``: seconds, for CI: N in {2, 4} (DoL {3, 6}), R = 0.8, 1 seed,
       200 ticks.
 
@@ -397,8 +440,8 @@ def preset(name: str) -> SweepSpec:
         return _study("paper", 30, HB_SIZES, DOL_SIZES, PAPER_RANGES,
                       {"max_cycles": 60_000})
     if name == "quick":
-        return _study("quick", 2, [4, 20, 60], [6, 24, 60], [0.4, 1.2],
-                      {"max_cycles": 15_000})
+        return _study("quick", 3, [4, 20, 60, 120], [6, 24, 60, 120], [0.4, 1.2],
+                      {"max_cycles": 6_000})
     if name == "smoke":
         return _study("smoke", 1, [2, 4], [3, 6], [0.8], {"max_cycles": 200})
     raise SpecError(f"unknown preset {name!r}; presets: {PRESETS}")

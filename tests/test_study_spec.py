@@ -1,0 +1,186 @@
+"""Sweep specs: presets, TOML files, config hashes and validation before any episode runs."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from swarm_decision_env.study import ResultsDir, ResultsError, SpecError, load_spec, preset
+from swarm_decision_env.study.runner import run_sweep
+from swarm_decision_env.study.spec import (
+    DOL_SIZES,
+    HB_SIZES,
+    MapSpec,
+    PolicyEntry,
+    SweepSpec,
+    config_hash,
+    spec_from_dict,
+)
+
+STRATEGIES = ["honey_bee", "stigmergy", "division_of_labor", "random"]
+
+
+def test_paper_preset_is_the_study_grid() -> None:
+    spec = preset("paper")
+    tasks = spec.validate(STRATEGIES)
+    assert len(tasks) == 2970
+    assert len({t.key for t in tasks}) == 2970
+    by_policy = {p.name: p.env["n_robots"] for p in spec.policies}
+    assert by_policy == {
+        "honey_bee": HB_SIZES,
+        "stigmergy": HB_SIZES,
+        "division_of_labor": DOL_SIZES,
+    }
+    assert spec.env["comm_range"] == [0.4, 0.8, 1.2]
+    assert spec.seeds == tuple(range(30))
+    assert not spec.maps.enabled
+
+
+@pytest.mark.parametrize("name", ["quick", "smoke"])
+def test_small_presets_validate(name: str) -> None:
+    tasks = preset(name).validate(STRATEGIES)
+    assert 0 < len(tasks) < 100
+
+
+def test_unknown_preset() -> None:
+    with pytest.raises(SpecError, match="unknown preset 'nope'"):
+        preset("nope")
+
+
+def test_config_hash_resolves_defaults_and_is_stable() -> None:
+    a = config_hash("random", {}, {"n_robots": 4}, 0)
+    assert a == config_hash("random", {}, {"n_robots": 4, "comm_range": 0.8}, 0)
+    assert a != config_hash("random", {}, {"n_robots": 4}, 1)
+    assert a != config_hash("random", {"x": 1}, {"n_robots": 4}, 0)
+    assert a != config_hash("stigmergy", {}, {"n_robots": 4}, 0)
+
+
+def test_toml_round_trip(tmp_path: Path) -> None:
+    path = tmp_path / "my.toml"
+    path.write_text(
+        """
+name = "mine"
+seeds = [3, 5]
+[env]
+comm_range = [0.4, 1.2]
+max_cycles = 100
+[[policies]]
+name = "random"
+label = "rnd"
+env = { n_robots = [2, 4, 6] }
+[maps]
+enabled = true
+intervals = { late = [0.5, 1.0] }
+subsets = ["all"]
+"""
+    )
+    spec = load_spec(path)
+    tasks = spec.validate(STRATEGIES)
+    assert len(tasks) == 2 * 3 * 2
+    assert {t.label for t in tasks} == {"rnd"}
+    assert {t.seed for t in tasks} == {3, 5}
+    assert spec.maps.intervals == {"late": (0.5, 1.0)}
+    again = spec_from_dict(spec.to_dict())
+    assert [t.key for t in again.tasks()] == [t.key for t in tasks]
+
+
+BAD = [
+    ({"policies": [{"name": "no_such_policy"}]}, "unknown policy 'no_such_policy'"),
+    (
+        {"policies": [{"name": "random"}], "env": {"n_robot": 3}},
+        r"unknown env keyword\(s\) \['n_robot'\]",
+    ),
+    (
+        {"policies": [{"name": "random", "env": {"comm_range": [0.4, -1.0]}}]},
+        "comm_range=-1.0 is out of range",
+    ),
+    ({"policies": [{"name": "random", "env": {"n_robots": 0}}]}, "n_robots=0 is out of range"),
+    ({"policies": [{"name": "random", "params": {"bogus": 1}}]}, "bad params"),
+    ({"policies": [{"name": "random"}], "maps": {"intervals": {"x": [0.9, 0.1]}}}, "interval 'x'"),
+    (
+        {"policies": [{"name": "random"}], "maps": {"subsets": ["nobody"]}},
+        "unknown subset 'nobody'",
+    ),
+    ({"policies": [{"name": "random"}], "imports": ["no_such_module_xyz"]}, "cannot import module"),
+    ({"policies": [{"name": "random"}], "colour": 1}, r"unknown top-level field\(s\) \['colour'\]"),
+    ({"policies": []}, "at least one"),
+]
+
+
+@pytest.mark.parametrize(("data", "message"), BAD, ids=[m.split("'")[0][:24] for _, m in BAD])
+def test_bad_spec_fails_before_any_episode(tmp_path: Path, data: dict, message: str) -> None:
+    out = tmp_path / "results"
+    with pytest.raises(SpecError, match=message):
+        run_sweep(spec_from_dict(data), out, workers=1, progress=False)
+    assert not out.exists()  # nothing ran, nothing was created
+
+
+def _sentinel_dataset(root: Path) -> dict[Path, bytes]:
+    spec = SweepSpec("s", (PolicyEntry("random", env={"n_robots": 2}),), {"max_cycles": 5}, (0,))
+    run_sweep(spec, root, workers=1, progress=False)
+    return {p: p.read_bytes() for p in root.rglob("*") if p.is_file()}
+
+
+def test_bad_spec_leaves_existing_dataset_untouched(tmp_path: Path) -> None:
+    root = tmp_path / "results"
+    before = _sentinel_dataset(root)
+    bad = spec_from_dict({"policies": [{"name": "random", "env": {"rho_a": 2.0}}]})
+    with pytest.raises(SpecError, match="rho_a=2.0"):
+        run_sweep(bad, root, workers=1, progress=False)
+    after = {p: p.read_bytes() for p in root.rglob("*") if p.is_file()}
+    assert after == before
+
+
+def test_results_path_that_is_a_file(tmp_path: Path) -> None:
+    f = tmp_path / "results"
+    f.write_text("not a folder")
+    spec = SweepSpec("s", (PolicyEntry("random"),), {"max_cycles": 5}, (0,))
+    with pytest.raises(ResultsError, match="is not a folder"):
+        run_sweep(spec, f, workers=1, progress=False)
+    assert f.read_text() == "not a folder"
+
+
+def test_unreadable_row_file_stops_the_sweep(tmp_path: Path) -> None:
+    root = tmp_path / "results"
+    before = _sentinel_dataset(root)
+    junk = root / "rows" / "deadbeef.parquet"
+    junk.write_bytes(b"this is not parquet")
+    spec = SweepSpec("s", (PolicyEntry("random", env={"n_robots": 3}),), {"max_cycles": 5}, (0,))
+    with pytest.raises(ResultsError, match="deadbeef.parquet cannot be read"):
+        run_sweep(spec, root, workers=1, progress=False)
+    assert junk.read_bytes() == b"this is not parquet"
+    for p, data in before.items():
+        assert p.read_bytes() == data
+    assert (
+        len(list((root / "rows").iterdir()))
+        == len([p for p in before if p.parent.name == "rows"]) + 1
+    )
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root ignores file permissions")
+def test_unwritable_results_folder(tmp_path: Path) -> None:
+    root = tmp_path / "results"
+    _sentinel_dataset(root)
+    (root / "rows").chmod(0o500)
+    try:
+        spec = SweepSpec(
+            "s", (PolicyEntry("random", env={"n_robots": 3}),), {"max_cycles": 5}, (0,)
+        )
+        with pytest.raises(ResultsError, match="not writable"):
+            run_sweep(spec, root, workers=1, progress=False)
+    finally:
+        (root / "rows").chmod(0o700)
+
+
+def test_plot_on_a_folder_without_rows(tmp_path: Path) -> None:
+    with pytest.raises(ResultsError, match="is not a results folder"):
+        ResultsDir(tmp_path)
+
+
+def test_maps_flag_copies_spec() -> None:
+    spec = SweepSpec("s", (PolicyEntry("random"),), maps=MapSpec())
+    on = spec.with_maps(True)
+    assert on.maps.enabled and not spec.maps.enabled
+    assert [t.key for t in on.tasks()] == [t.key for t in spec.tasks()]

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 COMMAND_MODULES = [
     "swarm_decision_env.baselines.commands",
+    "swarm_decision_env.training.commands",
 ]
 
 

@@ -1,0 +1,192 @@
+"""Training configuration: PPO hyperparameters, wrapper options and env keywords.
+
+A run is fully described by one :class:`TrainConfig`, read from a TOML file
+and overridden by flags; the exact config is written beside the model as
+``config.toml``, so ``--config <run>/config.toml`` repeats the run. Layout::
+
+    seed = 0
+    total_timesteps = 400000     # robot-decisions (one per robot per wrapper step)
+    copies = 4                   # env copies; the VecEnv has copies * n_robots sub-envs
+    out_dir = "runs/ppo_n24"
+    checkpoint_every = 100000    # robot-decisions between checkpoints
+
+    [ppo]                        # stable_baselines3.PPO keywords
+    learning_rate = 0.0003
+    n_steps = 64
+    net_arch = [64, 64]
+
+    [wrapper]                    # LearnableSwarmEnv options
+    mode = "primitives"
+    decision_period = 10
+    rho_pairs = [[0.9, 0.1], [0.1, 0.9]]
+
+    [env]                        # SwarmDecisionEnv keywords (reward weights included)
+    n_robots = 24
+    max_cycles = 3000
+    reward_time = -0.01
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomllib
+
+from swarm_decision_env.config import EnvConfig
+
+PPO_DEFAULTS: dict[str, Any] = {
+    "learning_rate": 3e-4,
+    "n_steps": 64,
+    "batch_size": 1536,
+    "n_epochs": 5,
+    "gamma": 0.98,
+    "gae_lambda": 0.95,
+    "clip_range": 0.2,
+    "ent_coef": 0.01,
+    "vf_coef": 0.5,
+    "max_grad_norm": 0.5,
+    "net_arch": [64, 64],
+}
+WRAPPER_DEFAULTS: dict[str, Any] = {
+    "mode": "primitives",
+    "decision_period": 10,
+    "samples": 50,
+    "avoidance": True,
+    "reward_opinion_mismatch": 0.0,
+    "rho_pairs": [[0.9, 0.1], [0.1, 0.9]],
+}
+ENV_DEFAULTS: dict[str, Any] = {"n_robots": 24, "max_cycles": 3000}
+
+
+@dataclass
+class TrainConfig:
+    """Everything one training run needs.
+
+    Attributes:
+        seed: Seeds torch, numpy, the action space and every env copy.
+        total_timesteps: PPO timesteps: robot-decisions, summed over robots.
+        copies: Env copies in the ``VecEnv``.
+        out_dir: Run folder: model, config, TensorBoard logs, checkpoints.
+        checkpoint_every: Robot-decisions between checkpoints (0: none).
+        torch_threads: torch CPU threads (1 keeps runs reproducible and polite).
+        ppo: Keywords of ``stable_baselines3.PPO`` (``net_arch`` goes to
+            ``policy_kwargs``).
+        wrapper: Keywords of :class:`~swarm_decision_env.training.wrappers.LearnableSwarmEnv`.
+        env: Keywords of :class:`~swarm_decision_env.env.SwarmDecisionEnv`.
+    """
+
+    seed: int = 0
+    total_timesteps: int = 400_000
+    copies: int = 4
+    out_dir: str = "runs/ppo"
+    checkpoint_every: int = 100_000
+    torch_threads: int = 1
+    ppo: dict[str, Any] = field(default_factory=lambda: dict(PPO_DEFAULTS))
+    wrapper: dict[str, Any] = field(default_factory=lambda: dict(WRAPPER_DEFAULTS))
+    env: dict[str, Any] = field(default_factory=lambda: dict(ENV_DEFAULTS))
+
+    def __post_init__(self) -> None:
+        """Validate the sections (unknown keys are errors, not ignored)."""
+        for name in ("seed", "total_timesteps", "copies", "checkpoint_every", "torch_threads"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"{name}={value!r} must be an int >= 0")
+        if self.copies < 1 or self.torch_threads < 1 or self.total_timesteps < 1:
+            raise ValueError("copies, torch_threads and total_timesteps must be >= 1")
+        for section, allowed in (("ppo", PPO_DEFAULTS), ("wrapper", WRAPPER_DEFAULTS)):
+            unknown = sorted(set(getattr(self, section)) - set(allowed))
+            if unknown:
+                raise ValueError(
+                    f"unknown [{section}] key(s) {unknown}; allowed: {sorted(allowed)}"
+                )
+        self.ppo = {**PPO_DEFAULTS, **self.ppo}
+        self.wrapper = {**WRAPPER_DEFAULTS, **self.wrapper}
+        EnvConfig.from_kwargs(**self.env)  # raises on unknown keywords or bad values
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """Keywords of ``LearnableSwarmEnv``: wrapper options plus env keywords.
+
+        An empty ``rho_pairs`` list means the env's own ``rho_a`` and ``rho_b``.
+        """
+        wrapper = dict(self.wrapper)
+        if not wrapper.get("rho_pairs"):
+            wrapper["rho_pairs"] = None
+        return {**wrapper, **self.env}
+
+    def as_dict(self) -> dict[str, Any]:
+        """The config as nested plain data (what ``config.toml`` holds)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> TrainConfig:
+        """Build from nested data; unknown top-level keys raise ``ValueError``."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise ValueError(f"unknown config key(s) {unknown}; allowed: {sorted(names)}")
+        return cls(**data)
+
+    @classmethod
+    def load(cls, path: str | Path) -> TrainConfig:
+        """Read a TOML config file."""
+        with open(path, "rb") as f:
+            return cls.from_dict(tomllib.load(f))
+
+    def with_overrides(self, overrides: list[str]) -> TrainConfig:
+        """Apply ``key=value`` overrides (dotted keys, TOML values), e.g. ``env.n_robots=12``."""
+        data = self.as_dict()
+        for item in overrides:
+            key, sep, raw = item.partition("=")
+            if not sep:
+                raise ValueError(f"override {item!r} is not key=value")
+            try:
+                value = tomllib.loads(f"v = {raw}")["v"]
+            except tomllib.TOMLDecodeError:
+                value = raw  # a bare string
+            parts = key.strip().split(".")
+            target = data
+            for part in parts[:-1]:
+                if part not in ("ppo", "wrapper", "env"):
+                    raise ValueError(f"override {item!r}: unknown section {part!r}")
+                target = target[part]
+            target[parts[-1]] = value
+        return TrainConfig.from_dict(data)
+
+    def save(self, path: str | Path) -> None:
+        """Write the config as TOML (readable back with :meth:`load`)."""
+        Path(path).write_text(to_toml(self.as_dict()))
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"cannot write {value!r} to TOML")
+        return repr(value)
+    if isinstance(value, str):
+        escaped = value.replace("\\", "\\\\").replace('"', '\\"')
+        return f'"{escaped}"'
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} {value!r} to TOML")
+
+
+def to_toml(data: dict[str, Any]) -> str:
+    """Write nested plain data (one level of tables) as TOML; None values are left out."""
+    lines = [
+        f"{k} = {_toml_value(v)}"
+        for k, v in data.items()
+        if not isinstance(v, dict) and v is not None
+    ]
+    for name, table in data.items():
+        if isinstance(table, dict):
+            lines += ["", f"[{name}]"]
+            lines += [f"{k} = {_toml_value(v)}" for k, v in table.items() if v is not None]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,191 @@
+"""The learnable interface: a PettingZoo ParallelEnv wrapper around the env.
+
+:class:`LearnableSwarmEnv` wraps :class:`~swarm_decision_env.env.SwarmDecisionEnv`
+(it builds the env from its keywords, so copies pickle through ``EzPickle``)
+and changes only the interface a network learns on:
+
+- observations: the on-board features of :mod:`swarm_decision_env.training.features`;
+- actions: a flat mode of :mod:`swarm_decision_env.training.modes`, each
+  decision held for ``decision_period`` ticks (one step of the wrapper);
+- rewards: the env's team reward summed over those ticks, plus an optional
+  per-robot shaping term ``reward_opinion_mismatch`` (per tick in which the
+  robot's declared opinion is not the better zone: undecided or wrong);
+- tasks: ``rho_pairs`` draws the two zones' fill ratios per episode from a
+  list, so that "always declare A" is not a solution (the light is always
+  above zone A; a robot must sample the floor to tell the zones apart).
+
+Every robot lives all episode and every robot has the same spaces, as
+SuperSuit's ``pettingzoo_env_to_vec_env_v1`` requires. The last step's infos
+carry the env's episode metrics under ``"swarm_episode"`` and SB3's
+``"TimeLimit.truncated"`` flag, so PPO bootstraps truncated episodes.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle, seeding
+from pettingzoo import ParallelEnv
+from swarm_decision_env.training.features import FeatureLayout
+from swarm_decision_env.training.modes import Controller, action_space
+
+from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.env import SwarmDecisionEnv
+
+
+def _check_pairs(rho_pairs: Sequence[Sequence[float]] | None) -> list[tuple[float, float]] | None:
+    if rho_pairs is None:
+        return None
+    pairs = [tuple(float(v) for v in pair) for pair in rho_pairs]
+    if not pairs or any(len(p) != 2 or not all(0.0 <= v <= 1.0 for v in p) for p in pairs):
+        raise ValueError(
+            f"rho_pairs={rho_pairs!r} must be a non-empty list of (rho_a, rho_b) in [0, 1]"
+        )
+    return [(p[0], p[1]) for p in pairs]
+
+
+class LearnableSwarmEnv(ParallelEnv, EzPickle):
+    """The env behind a flat, learnable interface (features in, modes out).
+
+    Args:
+        mode: ``"primitives"`` (MultiDiscrete) or ``"goal"`` (Box); see
+            :mod:`swarm_decision_env.training.modes`.
+        decision_period: Env ticks per wrapper step (each decision is held).
+        samples: S_T of the features' running sample means.
+        avoidance: Collision avoidance under the goal mode's vector.
+        reward_opinion_mismatch: Per-robot reward per tick whose declared
+            opinion is not the better zone (use <= 0; 0 turns it off).
+        rho_pairs: Per-episode (rho_a, rho_b) drawn uniformly from this list
+            (None: the env's own ``rho_a``, ``rho_b``).
+        **env_kwargs: Keywords of the env (:class:`EnvConfig`); unknown names
+            raise ``TypeError``.
+    """
+
+    metadata = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+        "name": "swarm_decision_learnable_v0",
+    }
+
+    def __init__(
+        self,
+        mode: str = "primitives",
+        decision_period: int = 10,
+        samples: int = 50,
+        avoidance: bool = True,
+        reward_opinion_mismatch: float = 0.0,
+        rho_pairs: Sequence[Sequence[float]] | None = None,
+        **env_kwargs: Any,
+    ) -> None:
+        EzPickle.__init__(
+            self, mode=mode, decision_period=decision_period, samples=samples, avoidance=avoidance,
+            reward_opinion_mismatch=reward_opinion_mismatch, rho_pairs=rho_pairs, **env_kwargs,
+        )  # fmt: skip
+        if not math.isfinite(reward_opinion_mismatch):
+            raise ValueError(f"reward_opinion_mismatch={reward_opinion_mismatch!r} must be finite")
+        base = EnvConfig.from_kwargs(**env_kwargs)
+        pairs = _check_pairs(rho_pairs) or [(base.rho_a, base.rho_b)]
+        self.rho_pairs = pairs
+        self.envs = [SwarmDecisionEnv(**{**env_kwargs, "rho_a": a, "rho_b": b}) for a, b in pairs]
+        self.env = self.envs[0]
+        self.controller = Controller(mode, decision_period, samples, avoidance)
+        self.mode = mode
+        self.reward_opinion_mismatch = float(reward_opinion_mismatch)
+        self.features_layout = FeatureLayout(base.stigmergy_keys)
+        self.possible_agents = list(self.env.possible_agents)
+        self.agents: list[str] = []
+        self.render_mode = base.render_mode
+        self._rng, _ = seeding.np_random(None)
+        self._better = 0
+
+    @property
+    def unwrapped(self) -> SwarmDecisionEnv:
+        """The wrapped env of the current episode."""
+        return self.env
+
+    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
+    def observation_space(self, agent: str) -> spaces.Box:
+        """Return the feature space of ``agent``."""
+        return self.features_layout.space()
+
+    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
+    def action_space(self, agent: str) -> spaces.Space:
+        """Return the mode's action space of ``agent``."""
+        return action_space(self.mode)
+
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        """Start an episode; ``seed`` fixes the task draw and the env's own seed."""
+        if seed is not None:
+            self._rng, _ = seeding.np_random(seed)
+        self.env = self.envs[int(self._rng.integers(len(self.envs)))]
+        batch = self.env.reset_batch(seed=int(self._rng.integers(2**31 - 1)), options=options)
+        assert self.env.world is not None
+        self._better = self.env.world.better_zone()
+        features = self.controller.reset(self.env.layout, batch.observations)
+        self.agents = list(self.possible_agents)
+        return self._split(features), {a: {} for a in self.agents}
+
+    def step(
+        self, actions: dict[str, Any]
+    ) -> tuple[
+        dict[str, np.ndarray],
+        dict[str, float],
+        dict[str, bool],
+        dict[str, bool],
+        dict[str, dict[str, Any]],
+    ]:
+        """Hold every robot's decision for ``decision_period`` ticks (or to the end)."""
+        if not self.agents:
+            return {}, {}, {}, {}, {}
+        agents = self.agents
+        try:
+            stacked = np.stack([np.asarray(actions[a], np.float64) for a in agents])
+        except KeyError as err:
+            raise KeyError(
+                f"no action for {err.args[0]}: step() needs one for every robot"
+            ) from None
+        ctrl = self.controller
+        ctrl.decide(stacked)
+        rewards = np.zeros(len(agents), np.float64)
+        while True:
+            step = self.env.step_batch(ctrl.act())
+            rewards += step.rewards
+            if self.reward_opinion_mismatch and self._better:
+                rewards += self.reward_opinion_mismatch * (step.opinion != self._better)
+            ctrl.observe(step.observations)
+            if step.episode is not None or ctrl.due():
+                break
+        features = ctrl.features
+        infos: dict[str, dict[str, Any]] = {a: {} for a in agents}
+        if step.episode is not None:
+            for info in infos.values():
+                info["swarm_episode"] = dict(step.episode)
+                info["TimeLimit.truncated"] = step.truncated
+            self.agents = []
+        obs = self._split(features)
+        return (
+            obs,
+            dict(zip(agents, rewards.tolist(), strict=True)),
+            dict.fromkeys(agents, step.terminated),
+            dict.fromkeys(agents, step.truncated),
+            infos,
+        )
+
+    def _split(self, features: np.ndarray) -> dict[str, np.ndarray]:
+        return dict(zip(self.possible_agents, features, strict=True))
+
+    def render(self) -> np.ndarray | None:
+        """Render the wrapped env."""
+        return self.env.render()
+
+    def close(self) -> None:
+        """Close every wrapped env."""
+        for env in self.envs:
+            env.close()

@@ -21,17 +21,63 @@ robot. The env turns the dict of per-robot actions into one
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 OPINION_UNDECIDED = 0
 OPINION_A = 1
 OPINION_B = 2
 ACTION_KEYS = ("move", "broadcast", "belief", "put", "put_value", "get", "opinion")
+# (field, shape after the robot axis ("K": one per stigmergy key), dtype read in)
+_FIELDS: tuple[tuple[str, Any, Any], ...] = (
+    ("move", (2,), np.float64),
+    ("broadcast", (), np.float64),
+    ("belief", (), np.float64),
+    ("put", "K", np.float64),
+    ("put_value", "K", np.float64),
+    ("get", "K", np.float64),
+    ("opinion", (), np.float64),
+)
+
+
+@njit(cache=True)
+def _clip_actions(
+    move: np.ndarray, broadcast: np.ndarray, belief: np.ndarray, put: np.ndarray,
+    put_value: np.ndarray, get: np.ndarray, opinion: np.ndarray,
+) -> tuple[int, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip # noqa: E501
+    # Returns (first non-finite robot or -1, its field index, the clipped arrays).
+    n, keys = put.shape
+    o_move = np.empty((n, 2))
+    o_bc = np.empty(n, np.int8)
+    o_belief = np.empty(n)
+    o_put = np.empty((n, keys), np.bool_)
+    o_pv = np.empty((n, keys))
+    o_get = np.empty((n, keys), np.bool_)
+    o_op = np.empty(n, np.int8)
+    for i in range(n):
+        scalars = (move[i, 0] + move[i, 1], broadcast[i], belief[i], put[i].sum(),
+                   put_value[i].sum(), get[i].sum(), opinion[i])  # fmt: skip
+        for f in range(7):
+            if not np.isfinite(scalars[f]):
+                return i, f, o_move, o_bc, o_belief, o_put, o_pv, o_get, o_op
+        length = math.hypot(move[i, 0], move[i, 1])
+        scale = 1.0 / length if length > 1.0 else 1.0
+        o_move[i, 0] = move[i, 0] * scale
+        o_move[i, 1] = move[i, 1] * scale
+        o_bc[i] = min(max(np.rint(broadcast[i]), 0.0), 2.0)
+        o_belief[i] = min(max(belief[i], 0.0), 1.0)
+        o_op[i] = min(max(np.rint(opinion[i]), 0.0), 2.0)
+        for k in range(keys):
+            o_put[i, k] = put[i, k] != 0.0
+            o_pv[i, k] = min(max(put_value[i, k], 0.0), 1.0)
+            o_get[i, k] = get[i, k] != 0.0
+    return -1, -1, o_move, o_bc, o_belief, o_put, o_pv, o_get, o_op
 
 
 def action_space(keys: int) -> spaces.Dict:
@@ -92,45 +138,26 @@ class SwarmAction:
             keys: Number of stigmergy keys.
         """
         n = len(agents)
-        shapes = {
-            "move": (n, 2),
-            "broadcast": (n,),
-            "belief": (n,),
-            "put": (n, keys),
-            "put_value": (n, keys),
-            "get": (n, keys),
-            "opinion": (n,),
-        }
-        arrays: dict[str, np.ndarray] = {}
-        for name, shape in shapes.items():
-            arr = np.asarray(getattr(self, name))
-            if arr.shape != shape:
-                try:
-                    arr = arr.reshape(shape)
-                except ValueError:
-                    raise ValueError(
-                        f"action field {name!r} has shape {arr.shape}, expected {shape}"
-                    ) from None
-            if arr.dtype.kind in "fc":
-                bad = ~np.isfinite(arr)
-                if bad.any():
-                    robot = int(np.argwhere(bad)[0][0])
-                    raise ValueError(
-                        f"action of {agents[robot]}: {name!r} is not finite ({arr[robot]!r})"
-                    )
-            arrays[name] = arr
-        move = arrays["move"].astype(np.float64)
-        length = np.hypot(move[:, 0], move[:, 1])
-        move = move / np.maximum(length, 1.0)[:, None]
-        return SwarmAction(
-            move=move,
-            broadcast=np.clip(np.rint(arrays["broadcast"]), 0, 2).astype(np.int8),
-            belief=np.clip(arrays["belief"], 0.0, 1.0).astype(np.float64),
-            put=arrays["put"].astype(np.bool_),
-            put_value=np.clip(arrays["put_value"], 0.0, 1.0).astype(np.float64),
-            get=arrays["get"].astype(np.bool_),
-            opinion=np.clip(np.rint(arrays["opinion"]), 0, 2).astype(np.int8),
-        )
+        arrays = []
+        for name, tail, dtype in _FIELDS:
+            shape = (n, keys) if tail == "K" else (n, *tail)
+            try:
+                arr = np.asarray(getattr(self, name), dtype=dtype).reshape(shape)
+            except (TypeError, ValueError):
+                raw = np.asarray(getattr(self, name))
+                raise ValueError(
+                    f"action field {name!r} has shape {raw.shape} and dtype {raw.dtype}, "
+                    f"expected {shape} numbers"
+                ) from None
+            arrays.append(arr)
+        clean = _clip_actions(*arrays)
+        if clean[0] >= 0:
+            field, robot = ACTION_KEYS[clean[1]], int(clean[0])
+            raise ValueError(
+                f"action of {agents[robot]}: {field!r} is not finite "
+                f"({np.asarray(getattr(self, field))[robot]!r})"
+            )
+        return SwarmAction(*clean[2:])
 
     @classmethod
     def from_dicts(cls, actions: Mapping[str, Any], agents: Sequence[str]) -> SwarmAction:

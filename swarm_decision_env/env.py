@@ -15,7 +15,7 @@ from swarm_decision_env.actions import OPINION_UNDECIDED, SwarmAction, action_sp
 from swarm_decision_env.arena import ZONE_NAMES
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.metrics import MetricsTracker, avoiding
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.observation import ObservationLayout, fill_observations
 from swarm_decision_env.world import World
 
 _OPINION_NAMES: tuple[str | None, ...] = (None, "A", "B")
@@ -280,23 +280,15 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         assert self.world is not None
         world = self.world
         r = world.readings
-        s = self.layout.slices
-        obs = np.zeros((self.config.n_robots, self.layout.size), np.float32)
-        obs[:, s["proximity"]] = r.proximity
-        obs[:, s["light"]] = r.light
-        obs[:, s["ground"]] = r.ground
-        obs[np.arange(self.config.n_robots), s["beacon"].start + r.beacon] = 1.0
-        heard = world.radio.heard
-        counts = heard[:, 0::2]
-        obs[:, s["radio_count"]] = counts
-        obs[:, s["radio_mean"]] = np.divide(heard[:, 1::2], counts, out=np.zeros_like(counts), where=counts > 0)
         rep = world.replicas
-        obs[:, s["stig_known"]] = rep.known
-        obs[:, s["stig_value"]] = np.where(rep.known, rep.value, 0.0)
-        obs[:, s["stig_timestamp"]] = rep.ts
+        obs = np.empty((self.config.n_robots, self.layout.size), np.float32)
+        fill_observations(obs, r.proximity, r.light, r.ground, r.beacon, world.radio.heard,
+                          rep.known, rep.value, rep.ts)  # fmt: skip
         if self.config.privileged_observations:
             pos = world.positions
-            obs[:, s["privileged"]] = np.column_stack([pos, np.cos(world.headings), np.sin(world.headings)])
+            obs[:, self.layout.slices["privileged"]] = np.column_stack(
+                [pos, np.cos(world.headings), np.sin(world.headings)]
+            )
         return obs
 
     def _obs_dict(self, batch: BatchStep) -> dict[str, np.ndarray]:

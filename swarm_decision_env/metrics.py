@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from swarm_decision_env.actions import OPINION_A, OPINION_B, OPINION_UNDECIDED
 from swarm_decision_env.sensors import SENSOR_ANGLES
@@ -32,12 +33,25 @@ def obstacle_vector(proximity: np.ndarray) -> np.ndarray:
     return np.stack([p @ _COS, p @ _SIN], axis=-1) / 8.0
 
 
+@njit(cache=True)
+def _avoiding_rows(p: np.ndarray) -> np.ndarray:
+    out = np.empty(p.shape[0], np.bool_)
+    for i in range(p.shape[0]):
+        vx = 0.0
+        vy = 0.0
+        for k in range(8):
+            vx += p[i, k] * _COS[k]
+            vy += p[i, k] * _SIN[k]
+        vx /= 8.0
+        vy /= 8.0
+        out[i] = math.hypot(vx, vy) >= AVOID_LENGTH or abs(math.atan2(vy, vx)) > AVOID_ANGLE
+    return out
+
+
 def avoiding(proximity: np.ndarray) -> np.ndarray:
     """Apply the study's avoidance predicate to proximity readings of shape (..., 8)."""
-    v = obstacle_vector(proximity)
-    length = np.hypot(v[..., 0], v[..., 1])
-    angle = np.arctan2(v[..., 1], v[..., 0])
-    return (length >= AVOID_LENGTH) | (np.abs(angle) > AVOID_ANGLE)
+    p = np.asarray(proximity, np.float64)
+    return _avoiding_rows(p.reshape(-1, 8)).reshape(p.shape[:-1])
 
 
 def consensus_of(opinions: np.ndarray) -> int:

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 STIG_TIMESTAMP_BOUND = float(2**31)
 
@@ -99,3 +100,41 @@ class ObservationLayout:
         """Build the observation space of one robot."""
         low, high = self.bounds()
         return spaces.Box(low, high, dtype=np.float32)
+
+
+@njit(cache=True)
+def fill_observations(
+    out: np.ndarray, proximity: np.ndarray, light: np.ndarray, ground: np.ndarray,
+    beacon: np.ndarray, heard: np.ndarray, known: np.ndarray, value: np.ndarray,
+    ts: np.ndarray,
+) -> None:  # fmt: skip
+    """Write the sensor, radio and replica fields into ``out`` (N, D) in layout order.
+
+    Args:
+        out: Observation array to fill; privileged fields (if any) are left alone.
+        proximity: (N, 8) readings.
+        light: (N, 8) readings.
+        ground: (N, 4) readings.
+        beacon: (N,) zone heard (0 none, 1 A, 2 B).
+        heard: (N, 4) count A, sum A, count B, sum B of this tick's broadcasts.
+        known: (N, K) replica flags.
+        value: (N, K) replica values.
+        ts: (N, K) replica timestamps.
+    """
+    n, keys = known.shape
+    for i in range(n):
+        for k in range(8):
+            out[i, k] = proximity[i, k]
+            out[i, 8 + k] = light[i, k]
+        for k in range(4):
+            out[i, 16 + k] = ground[i, k]
+        for k in range(3):
+            out[i, 20 + k] = 1.0 if beacon[i] == k else 0.0
+        for z in range(2):
+            count = heard[i, 2 * z]
+            out[i, 23 + z] = count
+            out[i, 25 + z] = heard[i, 2 * z + 1] / count if count > 0 else 0.0
+        for k in range(keys):
+            out[i, 27 + k] = 1.0 if known[i, k] else 0.0
+            out[i, 27 + keys + k] = value[i, k] if known[i, k] else 0.0
+            out[i, 27 + 2 * keys + k] = ts[i, k]

@@ -11,9 +11,12 @@ Walls are static segments at +-half. All per-robot data goes through
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pymunk
 import pymunk.batch as batch
+from numba import njit
 
 from swarm_decision_env.config import ROBOT_MASS, ROBOT_RADIUS
 
@@ -89,16 +92,15 @@ class SwarmPhysics:
         self._angle_col = layout[batch.BodyFields.ANGLE][0]
         self._vel_cols = np.array([v0, v0 + 1, w0], np.intp)
         vel_layout = batch.get_body_layout(_VELOCITY_FIELDS)
-        # Columns (vx, vy, w) reordered into the velocity layout's packing order.
-        order = np.empty(vel_layout.float_stride, np.intp)
         v0, _ = vel_layout[batch.BodyFields.VELOCITY]
         w0, _ = vel_layout[batch.BodyFields.ANGULAR_VELOCITY]
-        order[[v0, v0 + 1, w0]] = [0, 1, 2]
-        self._vel_order = order
+        self._vel_out_cols = np.array([v0, v0 + 1, w0], np.intp)
+        self._vel_out = np.zeros((self._n_records, vel_layout.float_stride))
         self._vel_buffer = batch.Buffer()
+        self._vel_buffer.set_float_buf(self._vel_out.reshape(-1))  # a view: set once
         self.positions = np.empty((n, 2))
         self.headings = np.empty(n)
-        self._vel_records = np.empty((self._n_records, 3))
+        self._rec = np.empty((self._n_records, self._stride))
         self._read_state()
 
     def _body_ids(self) -> list[int]:
@@ -113,13 +115,10 @@ class SwarmPhysics:
             forward: Forward speed of each robot in m/s, shape (N,).
             turn: Turn rate of each robot in rad/s, shape (N,).
         """
-        # The set call writes every body; the robots get back their own velocities.
-        vel = self._vel_records
-        rows = self._control_rows
-        vel[rows, 0] = forward * np.cos(self.headings)
-        vel[rows, 1] = forward * np.sin(self.headings)
-        vel[rows, 2] = turn
-        self._vel_buffer.set_float_buf(vel[:, self._vel_order].ravel())
+        # The set call writes every body: the robots get back their own velocities,
+        # the control bodies the wheels' velocities.
+        _pack_velocities(self._rec, self._vel_cols, self._control_rows, self.headings,
+                         forward, turn, self._vel_out, self._vel_out_cols)  # fmt: skip
         batch.set_space_bodies(self.space, _VELOCITY_FIELDS, self._vel_buffer)
         for _ in range(self.substeps):
             self.space.step(self.dt)
@@ -128,10 +127,39 @@ class SwarmPhysics:
     def _read_state(self) -> None:
         self._state.clear()
         batch.get_space_bodies(self.space, _ALL_FIELDS, self._state)
-        rec = np.frombuffer(self._state.float_buf(), np.float64).reshape(
+        self._rec = np.frombuffer(self._state.float_buf(), np.float64).reshape(
             self._n_records, self._stride
         )
-        robots = rec[self._robot_rows]
-        self.positions = robots[:, self._pos_cols]
-        self.headings = robots[:, self._angle_col]
-        self._vel_records = rec[:, self._vel_cols]
+        self.positions, self.headings = _unpack_robots(
+            self._rec, self._robot_rows, self._pos_cols, self._angle_col
+        )
+
+
+@njit(cache=True)
+def _pack_velocities(
+    rec: np.ndarray, vel_cols: np.ndarray, control_rows: np.ndarray, headings: np.ndarray,
+    forward: np.ndarray, turn: np.ndarray, out: np.ndarray, out_cols: np.ndarray,
+) -> None:  # fmt: skip
+    for r in range(rec.shape[0]):
+        for c in range(3):
+            out[r, out_cols[c]] = rec[r, vel_cols[c]]
+    for i in range(control_rows.shape[0]):
+        r = control_rows[i]
+        out[r, out_cols[0]] = forward[i] * math.cos(headings[i])
+        out[r, out_cols[1]] = forward[i] * math.sin(headings[i])
+        out[r, out_cols[2]] = turn[i]
+
+
+@njit(cache=True)
+def _unpack_robots(
+    rec: np.ndarray, robot_rows: np.ndarray, pos_cols: np.ndarray, angle_col: int
+) -> tuple[np.ndarray, np.ndarray]:
+    n = robot_rows.shape[0]
+    positions = np.empty((n, 2))
+    headings = np.empty(n)
+    for i in range(n):
+        r = robot_rows[i]
+        positions[i, 0] = rec[r, pos_cols[0]]
+        positions[i, 1] = rec[r, pos_cols[1]]
+        headings[i] = rec[r, angle_col]
+    return positions, headings

@@ -24,7 +24,7 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas, deliver
+from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas, delivery_kernel
 
 BROADCAST_BYTES = 68
 STIGMERGY_BYTES = 31
@@ -123,6 +123,7 @@ class Radio:
         self.packet_bytes = packet_bytes
         self.packet_loss = packet_loss
         self.handler = handler
+        self._deliver = delivery_kernel(handler)
         self.bc_pending = np.zeros(n, np.bool_)
         self.bc_tag = np.zeros(n, np.int8)
         self.bc_value = np.zeros(n, np.float64)
@@ -162,8 +163,8 @@ class Radio:
             lost = np.zeros(indices.shape[0], np.bool_)
         self.links = (indptr, indices)
         _hear_broadcasts(indptr, indices, lost, o.bc_tag, o.bc_value, self.heard)
-        deliver(
+        self._deliver(
             indptr, indices, lost, o.st_type, o.st_value, o.st_ts, o.st_writer,
             q.known, q.value, q.ts, q.writer, q.conflicts,
-            q.q_type, q.q_value, q.q_ts, q.q_writer, self.handler,
+            q.q_type, q.q_value, q.q_ts, q.q_writer,
         )  # fmt: skip

@@ -23,6 +23,7 @@ strictly newer entry (or, for a get's QUERY, the same entry).
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -69,7 +70,6 @@ class Replicas:
         self.q_value = np.zeros((n, keys), np.float64)
         self.q_ts = np.zeros((n, keys), np.int64)
         self.q_writer = np.full((n, keys), -1, np.int64)
-        self._ids = np.broadcast_to(np.arange(n, dtype=np.int64)[:, None], (n, keys))
 
     def put(self, mask: np.ndarray, values: np.ndarray) -> None:
         """Apply the local puts of one tick and queue their PUT messages.
@@ -78,16 +78,8 @@ class Replicas:
             mask: Which (robot, key) pairs put, shape (N, K), bool.
             values: The values put, shape (N, K).
         """
-        if not mask.any():
-            return
-        self.ts[mask] = np.where(self.known[mask], self.ts[mask] + 1, 1)
-        self.value[mask] = values[mask]
-        self.writer[mask] = self._ids[mask]
-        self.known[mask] = True
-        self.q_type[mask] = MSG_PUT
-        self.q_value[mask] = self.value[mask]
-        self.q_ts[mask] = self.ts[mask]
-        self.q_writer[mask] = self.writer[mask]
+        _local_puts(mask, values, self.known, self.value, self.ts, self.writer,
+                    self.q_type, self.q_value, self.q_ts, self.q_writer)  # fmt: skip
 
     def get(self, mask: np.ndarray) -> None:
         """Queue the QUERY messages of one tick's gets.
@@ -95,18 +87,54 @@ class Replicas:
         Args:
             mask: Which (robot, key) pairs get, shape (N, K), bool.
         """
-        if not mask.any():
-            return
-        local_ts = np.where(self.known, self.ts, 0)
-        mask = mask & ~((self.q_type != MSG_NONE) & (self.q_ts >= local_ts))
-        self.q_type[mask] = MSG_QUERY
-        self.q_value[mask] = self.value[mask]
-        self.q_ts[mask] = local_ts[mask]
-        self.q_writer[mask] = self.writer[mask]
+        _local_gets(mask, self.known, self.value, self.ts, self.writer,
+                    self.q_type, self.q_value, self.q_ts, self.q_writer)  # fmt: skip
 
 
 @njit(cache=True)
-def deliver(
+def _local_puts(
+    mask: np.ndarray, values: np.ndarray,
+    known: np.ndarray, value: np.ndarray, ts: np.ndarray, writer: np.ndarray,
+    q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
+) -> None:  # fmt: skip
+    n, keys = mask.shape
+    for i in range(n):
+        for k in range(keys):
+            if not mask[i, k]:
+                continue
+            ts[i, k] = ts[i, k] + 1 if known[i, k] else 1
+            value[i, k] = values[i, k]
+            writer[i, k] = i
+            known[i, k] = True
+            # The new entry is newer than anything queued for the key: it replaces it.
+            q_type[i, k] = MSG_PUT
+            q_value[i, k] = value[i, k]
+            q_ts[i, k] = ts[i, k]
+            q_writer[i, k] = i
+
+
+@njit(cache=True)
+def _local_gets(
+    mask: np.ndarray,
+    known: np.ndarray, value: np.ndarray, ts: np.ndarray, writer: np.ndarray,
+    q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
+) -> None:  # fmt: skip
+    n, keys = mask.shape
+    for i in range(n):
+        for k in range(keys):
+            if not mask[i, k]:
+                continue
+            local_ts = ts[i, k] if known[i, k] else 0
+            if q_type[i, k] != MSG_NONE and q_ts[i, k] >= local_ts:
+                continue  # a message carrying this entry (or a newer one) already waits
+            q_type[i, k] = MSG_QUERY
+            q_value[i, k] = value[i, k]
+            q_ts[i, k] = local_ts
+            q_writer[i, k] = writer[i, k]
+
+
+@njit(cache=True)
+def _deliver(
     indptr: np.ndarray, indices: np.ndarray, lost: np.ndarray,
     o_type: np.ndarray, o_value: np.ndarray, o_ts: np.ndarray, o_writer: np.ndarray,
     known: np.ndarray, lvalue: np.ndarray, lts: np.ndarray, lwriter: np.ndarray,
@@ -186,3 +214,47 @@ def deliver(
                     q_value[r, k] = value
                     q_ts[r, k] = ts
                     q_writer[r, k] = writer
+
+
+@njit(cache=True)
+def _deliver_max(*args):  # type: ignore[no-untyped-def]
+    _deliver(*args, keep_larger_value)
+
+
+@njit(cache=True)
+def _deliver_min(*args):  # type: ignore[no-untyped-def]
+    _deliver(*args, keep_smaller_value)
+
+
+_KERNELS: dict[Any, Callable[..., None]] = {
+    keep_larger_value: _deliver_max,
+    keep_smaller_value: _deliver_min,
+}
+
+
+def delivery_kernel(handler: Callable[..., bool]) -> Callable[..., None]:
+    """Return the delivery kernel specialised for a conflict handler.
+
+    The handler is bound at compile time: passing a numba function as a call
+    argument costs a type lookup on every call from Python. The built-in
+    handlers' kernels are cached on disk; a custom handler's kernel is compiled
+    once per process.
+
+    Args:
+        handler: A ``numba.njit`` function ``(local_value, local_writer,
+            incoming_value, incoming_writer) -> bool``.
+
+    Returns:
+        ``kernel(indptr, indices, lost, o_type, o_value, o_ts, o_writer, known,
+        lvalue, lts, lwriter, conflicts, q_type, q_value, q_ts, q_writer)``, see
+        :func:`_deliver` for the arguments.
+    """
+    kernel = _KERNELS.get(handler)
+    if kernel is None:
+
+        @njit
+        def kernel(*args):  # type: ignore[no-untyped-def]
+            _deliver(*args, handler)
+
+        _KERNELS[handler] = kernel
+    return kernel

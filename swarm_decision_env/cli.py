@@ -14,6 +14,7 @@ from collections.abc import Sequence
 COMMAND_MODULES = [
     "swarm_decision_env.baselines.commands",
     "swarm_decision_env.training.commands",
+    "swarm_decision_env.study.commands",
 ]
 
 

@@ -147,7 +147,7 @@ def run_command(args: argparse.Namespace) -> int:
     except (TypeError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    frames: list[np.ndarray] = []
+    frames: list[Any] = []  # rgb frames (H, W, 3) uint8
     ticks = [0]
 
     def record(step: Any) -> None:

@@ -33,4 +33,17 @@ def env(**kwargs: Any) -> AECEnv:
     return wrappers.OrderEnforcingWrapper(aec)
 
 
+def _register() -> None:
+    # PettingZoo 1.27 has no env registry; newer versions may (pettingzoo.utils.env_registry).
+    try:
+        from pettingzoo.utils import env_registry  # type: ignore[attr-defined]
+    except ImportError:
+        return
+    register = getattr(env_registry, "register", None)
+    if callable(register):
+        register("swarm_decision_v0", f"{__name__}:parallel_env")
+
+
+_register()
+
 __all__ = ["env", "parallel_env", "raw_env"]

@@ -13,9 +13,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
-
 from swarm_decision_env.baselines.policy import SwarmPolicy
+
+from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
 
 
 @dataclass

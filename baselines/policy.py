@@ -50,7 +50,9 @@ class SwarmPolicy(ABC):
         self.layout = ObservationLayout(keys=2, n_robots=1)
         self.rng = np.random.default_rng(0)
 
-    def reset(self, agents: Sequence[str], layout: ObservationLayout, seed: int | None = None) -> None:
+    def reset(
+        self, agents: Sequence[str], layout: ObservationLayout, seed: int | None = None
+    ) -> None:
         """Start an episode.
 
         Args:

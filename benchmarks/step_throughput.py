@@ -67,7 +67,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ticks", type=int, default=1000, help="timed ticks per size")
     parser.add_argument("--sizes", type=int, nargs="+", default=[10, 50, 150, 500, 1000])
-    parser.add_argument("--substeps", type=int, default=None, help="physics substeps (default: env default)")
+    parser.add_argument(
+        "--substeps", type=int, default=None, help="physics substeps (default: env default)"
+    )
     args = parser.parse_args()
     print(f"{'N':>6} {'arena m':>8} {'dict steps/s':>13} {'batch steps/s':>14} "
           f"{'pymunk steps/s':>15} {'dict/pymunk':>12} {'batch/pymunk':>13}")  # fmt: skip
@@ -75,7 +77,8 @@ def main() -> None:
         r = measure(n, args.ticks, args.substeps)
         print(
             f"{n:>6} {arena_for(n):>8.2f} {r['dict']:>13.0f} {r['batch']:>14.0f} "
-            f"{r['pymunk']:>15.0f} {r['dict'] / r['pymunk']:>12.2f} {r['batch'] / r['pymunk']:>13.2f}"
+            f"{r['pymunk']:>15.0f} {r['dict'] / r['pymunk']:>12.2f} "
+            f"{r['batch'] / r['pymunk']:>13.2f}"
         )
 
 

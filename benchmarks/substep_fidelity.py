@@ -20,7 +20,6 @@ import itertools
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
-
 from swarm_decision_env.baselines import run_episode
 
 STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
@@ -66,8 +65,11 @@ def main() -> None:
         group = [r for r in rows if r["strategy"] == strategy and r["n"] == n]
         if not group:
             continue
-        print(f"\n{strategy}, N = {n}, R = 0.8 m, {args.seeds} seeds, limit {args.max_cycles} ticks")
-        print(f"{'substeps':>8} {'metric':>28} {'median':>9} {'IQR':>19} {'in 10-substep spread':>21}"
+        print(
+            f"\n{strategy}, N = {n}, R = 0.8 m, {args.seeds} seeds, limit {args.max_cycles} ticks"
+        )
+        print(f"{'substeps':>8} {'metric':>28} {'median':>9} {'IQR':>19} "
+              f"{'in 10-substep spread':>21}"
               f" {'ticks/s':>8} {'not converged':>13}")  # fmt: skip
         ref = [r for r in group if r["substeps"] == reference]
         for k in args.substeps:

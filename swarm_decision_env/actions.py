@@ -4,7 +4,7 @@ One robot's action is a ``gymnasium.spaces.Dict``:
 
 | key | space | meaning |
 | --- | --- | --- |
-| move | Box(-1, 1, (2,)) | goal vector in the robot frame (x forward, y left), times max speed; its length is clipped to 1 |
+| move | Box(-1, 1, (2,)) | goal vector, robot frame (x forward, y left), x max speed |
 | broadcast | Discrete(3) | belief broadcast this tick: 0 none, 1 tagged zone A, 2 tagged zone B |
 | belief | Box(0, 1, (1,)) | value carried by the broadcast |
 | put | MultiBinary(K) | put to stigmergy key k |
@@ -13,8 +13,8 @@ One robot's action is a ``gymnasium.spaces.Dict``:
 | opinion | Discrete(3) | declared opinion: 0 undecided, 1 zone A, 2 zone B |
 
 Out-of-range numbers are clipped (a move longer than 1 is scaled to length 1,
-discrete values to their range); NaN or inf is a ``ValueError`` naming the
-robot. The env turns the dict of per-robot actions into one
+the discrete values rounded and clipped to their range); NaN or inf is a
+``ValueError`` naming the robot. The env turns the dict of per-robot actions into one
 :class:`SwarmAction` (arrays over robots); vectorised policies may hand a
 ``SwarmAction`` to ``env.unwrapped.step_batch`` directly and skip the dicts.
 """
@@ -181,7 +181,8 @@ class SwarmAction:
             try:
                 columns.append(np.array([a[key] for a in per_robot]))
             except KeyError:
-                robot = next(agent for agent, a in zip(agents, per_robot) if key not in a)
+                pairs = zip(agents, per_robot, strict=True)
+                robot = next(agent for agent, a in pairs if key not in a)
                 raise KeyError(
                     f"action of {robot} has no {key!r}; expected keys {list(ACTION_KEYS)}"
                 ) from None

@@ -55,7 +55,9 @@ class BatchStep:
 
 
 class SwarmDecisionEnv(ParallelEnv, EzPickle):
-    """## Description
+    """The study's collective decision task as a PettingZoo ParallelEnv.
+
+    ## Description
 
     N Khepera IV robots start in the nest of a 4 m x 4 m arena (zone B, y < -1 |
     nest | zone A, y > 1) and must agree on the zone whose floor has the larger
@@ -132,7 +134,11 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
     - v0: initial release.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10, "name": "swarm_decision_v0"}
+    metadata = {
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+        "name": "swarm_decision_v0",
+    }
 
     def __init__(self, **kwargs: Any) -> None:
         """Build the env; see :class:`EnvConfig` for every keyword."""
@@ -171,7 +177,9 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         batch = self.reset_batch(seed=seed, options=options)
         return self._obs_dict(batch), self._info_dicts(batch)
 
-    def reset_batch(self, seed: int | None = None, options: dict[str, Any] | None = None) -> BatchStep:
+    def reset_batch(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> BatchStep:
         """Start an episode and return the first observations as arrays."""
         if seed is not None:
             self._np_random, _ = seeding.np_random(seed)
@@ -238,7 +246,9 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         reward = (
             cfg.reward_time
             + cfg.reward_avoidance * float(avoid.sum()) / n
-            + cfg.reward_conflict * (int(self.world.replicas.conflicts.sum()) - conflicts_before) / n
+            + cfg.reward_conflict
+            * (int(self.world.replicas.conflicts.sum()) - conflicts_before)
+            / n
             + cfg.reward_radio_byte * float(self.world.radio.outbox.bytes.sum()) / n
         )
         terminated = consensus != OPINION_UNDECIDED

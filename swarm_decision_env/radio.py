@@ -129,7 +129,10 @@ class Radio:
         self.bc_value = np.zeros(n, np.float64)
         self.outbox = Outbox(n, keys)
         self.heard = np.zeros((n, 4), np.float64)  # count A, sum A, count B, sum B
-        self.links: tuple[np.ndarray, np.ndarray] = (np.zeros(n + 1, np.int64), np.zeros(0, np.int64))
+        self.links: tuple[np.ndarray, np.ndarray] = (
+            np.zeros(n + 1, np.int64),
+            np.zeros(0, np.int64),
+        )
 
     def queue_broadcasts(self, tags: np.ndarray, values: np.ndarray) -> None:
         """Queue one belief broadcast per robot whose tag is not TAG_NONE (latest wins)."""
@@ -157,8 +160,9 @@ class Radio:
             q.q_type, q.q_value, q.q_ts, q.q_writer,
             o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer, o.bytes,
         )  # fmt: skip
+        lost: np.ndarray
         if self.packet_loss > 0.0:
-            lost = rng.random(indices.shape[0]) < self.packet_loss
+            lost = np.asarray(rng.random(indices.shape[0]) < self.packet_loss)
         else:
             lost = np.zeros(indices.shape[0], np.bool_)
         self.links = (indptr, indices)

@@ -109,7 +109,9 @@ class Renderer:
         for p, o in zip(pos, np.asarray(opinions).tolist(), strict=True):
             self._disc(img, p, ROBOT_RADIUS, outline)
             self._disc(img, p, ROBOT_RADIUS * 0.8, _OPINION_COLOURS[o])
-        tips = pos + ROBOT_RADIUS * np.column_stack([np.cos(world.headings), np.sin(world.headings)])
+        tips = pos + ROBOT_RADIUS * np.column_stack(
+            [np.cos(world.headings), np.sin(world.headings)]
+        )
         self._segments(img, pos, tips, outline)
         if self.mode == "rgb_array":
             return img

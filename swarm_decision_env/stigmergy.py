@@ -217,12 +217,12 @@ def _deliver(
 
 
 @njit(cache=True)
-def _deliver_max(*args):  # type: ignore[no-untyped-def]
+def _deliver_max(*args: Any) -> None:
     _deliver(*args, keep_larger_value)
 
 
 @njit(cache=True)
-def _deliver_min(*args):  # type: ignore[no-untyped-def]
+def _deliver_min(*args: Any) -> None:
     _deliver(*args, keep_smaller_value)
 
 
@@ -249,12 +249,11 @@ def delivery_kernel(handler: Callable[..., bool]) -> Callable[..., None]:
         lvalue, lts, lwriter, conflicts, q_type, q_value, q_ts, q_writer)``, see
         :func:`_deliver` for the arguments.
     """
-    kernel = _KERNELS.get(handler)
-    if kernel is None:
+    if handler not in _KERNELS:
 
         @njit
-        def kernel(*args):  # type: ignore[no-untyped-def]
+        def custom(*args: Any) -> None:
             _deliver(*args, handler)
 
-        _KERNELS[handler] = kernel
-    return kernel
+        _KERNELS[handler] = custom
+    return _KERNELS[handler]

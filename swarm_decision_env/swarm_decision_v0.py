@@ -36,7 +36,7 @@ def env(**kwargs: Any) -> AECEnv:
 def _register() -> None:
     # PettingZoo 1.27 has no env registry; newer versions may (pettingzoo.utils.env_registry).
     try:
-        from pettingzoo.utils import env_registry  # type: ignore[attr-defined]
+        from pettingzoo.utils import env_registry
     except ImportError:
         return
     register = getattr(env_registry, "register", None)

@@ -71,7 +71,9 @@ class World:
         if isinstance(handler, str):
             handler = CONFLICT_HANDLERS[handler]
         self.replicas = Replicas(n, config.stigmergy_keys)
-        self.radio = Radio(n, config.stigmergy_keys, config.packet_bytes, config.packet_loss, handler)
+        self.radio = Radio(
+            n, config.stigmergy_keys, config.packet_bytes, config.packet_loss, handler
+        )
         self.turning = np.zeros(n, np.int8)
         self.readings = self.sense()
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from swarm_decision_env.study.findings import FAILS, FINDINGS, HOLDS, NO_DATA, check_all
-from swarm_decision_env.study.spec import DOL_SIZES, HB_SIZES
+from swarm_decision_env.study.presets import DOL_SIZES, HB_SIZES
 
 LIMIT_S = 6000.0
 

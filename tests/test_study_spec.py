@@ -8,10 +8,9 @@ from pathlib import Path
 import pytest
 
 from swarm_decision_env.study import ResultsDir, ResultsError, SpecError, load_spec, preset
+from swarm_decision_env.study.presets import DOL_SIZES, HB_SIZES
 from swarm_decision_env.study.runner import run_sweep
 from swarm_decision_env.study.spec import (
-    DOL_SIZES,
-    HB_SIZES,
     MapSpec,
     PolicyEntry,
     SweepSpec,

@@ -7,17 +7,10 @@ the results into figures and a Markdown report (see ``docs/study.md``).
 
 from __future__ import annotations
 
+from swarm_decision_env.study.presets import PRESETS, preset
 from swarm_decision_env.study.results import ResultsDir, ResultsError
 from swarm_decision_env.study.runner import SweepSummary, run_sweep
-from swarm_decision_env.study.spec import (
-    PRESETS,
-    MapSpec,
-    PolicyEntry,
-    SpecError,
-    SweepSpec,
-    load_spec,
-    preset,
-)
+from swarm_decision_env.study.spec import MapSpec, PolicyEntry, SpecError, SweepSpec, load_spec
 
 __all__ = [
     "PRESETS",

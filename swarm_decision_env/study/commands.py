@@ -18,13 +18,15 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from swarm_decision_env.study.presets import PRESETS
 from swarm_decision_env.study.results import ResultsError
-from swarm_decision_env.study.spec import PRESETS, SpecError
+from swarm_decision_env.study.spec import SpecError
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from swarm_decision_env.study.presets import preset
     from swarm_decision_env.study.runner import run_sweep
-    from swarm_decision_env.study.spec import load_spec, preset
+    from swarm_decision_env.study.spec import load_spec
 
     try:
         spec = load_spec(args.spec) if args.spec else preset(args.preset)

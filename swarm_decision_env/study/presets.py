@@ -1,0 +1,55 @@
+"""Built-in sweeps: ``paper``, ``quick`` and ``smoke``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from swarm_decision_env.study.spec import MapSpec, PolicyEntry, SpecError, SweepSpec
+
+HB_SIZES = [2, 4, 6, 10, 20, 40, 60, 80, 100, 120, 150]
+DOL_SIZES = [3, 6, 9, 12, 24, 36, 60, 81, 99, 120, 150]
+PAPER_RANGES = [0.4, 0.8, 1.2]
+PRESETS = ("paper", "quick", "smoke")
+
+
+def _study(name: str, seeds: int, hb: list[int], dol: list[int], ranges: list[float],
+           env: dict[str, Any]) -> SweepSpec:
+    return SweepSpec(
+        name=name,
+        policies=(
+            PolicyEntry("honey_bee", env={"n_robots": hb}),
+            PolicyEntry("stigmergy", env={"n_robots": hb}),
+            PolicyEntry("division_of_labor", env={"n_robots": dol}),
+        ),
+        env={"comm_range": ranges, **env},
+        seeds=tuple(range(seeds)),
+        maps=MapSpec(),
+    )
+
+
+def preset(name: str) -> SweepSpec:
+    """Return a built-in sweep.
+
+    - ``paper``: the study's grid (DESIGN.md section 2): Honey Bee and
+      Stigmergy over N in {2, ..., 150}, Division of Labor over
+      N in {3, ..., 150}, R in {0.4, 0.8, 1.2}, 30 seeds, the full 6000 s
+      limit and every other keyword at its reference default: 2,970 episodes.
+    - ``quick``: a few minutes on 2 cores: N in {4, 20, 60, 120}
+      (DoL {6, 24, 60, 120}), R in {0.4, 1.2}, 3 seeds, limit 600 s
+      (6,000 ticks, a tenth of the study's): 72 episodes.
+    - ``smoke``: seconds, for CI: N in {2, 4} (DoL {3, 6}), R = 0.8, 1 seed,
+      200 ticks.
+
+    Raises:
+        SpecError: For an unknown preset name.
+    """
+    if name == "paper":
+        return _study("paper", 30, HB_SIZES, DOL_SIZES, PAPER_RANGES,
+                      {"max_cycles": 60_000})
+    if name == "quick":
+        return _study("quick", 3, [4, 20, 60, 120], [6, 24, 60, 120], [0.4, 1.2],
+                      {"max_cycles": 6_000})
+    if name == "smoke":
+        return _study("smoke", 1, [2, 4], [3, 6], [0.8], {"max_cycles": 200})
+    raise SpecError(f"unknown preset {name!r}; presets: {PRESETS}")
+

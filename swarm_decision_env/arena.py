@@ -10,7 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
+from numba import njit
 
 from swarm_decision_env.config import EnvConfig
 
@@ -125,10 +128,37 @@ class Floor:
         Returns:
             float32 readings of shape (...).
         """
-        zone = self._arena.zone_of(points)
+        flat = np.ascontiguousarray(points, np.float64).reshape(-1, 2)
         if self._tiles is None:
-            white = rng.random(zone.shape) < self._rho[zone]
-            return np.where(zone == ZONE_NEST, GREY, white).astype(np.float32)
-        idx = np.floor((points + self._arena.half) / self._config.tile_size).astype(np.intp)
-        np.clip(idx, 0, self._n_tiles - 1, out=idx)
-        return self._tiles[idx[..., 1], idx[..., 0]].astype(np.float32)
+            u = rng.random(flat.shape[0])
+            out = _bernoulli_reading(flat, u, self._arena.zone_edge, self._rho)
+        else:
+            out = _tile_reading(flat, self._tiles, self._arena.half, self._config.tile_size)
+        return out.reshape(points.shape[:-1])
+
+
+@njit(cache=True)
+def _bernoulli_reading(
+    points: np.ndarray, u: np.ndarray, edge: float, rho: np.ndarray
+) -> np.ndarray:
+    out = np.empty(points.shape[0], np.float32)
+    for i in range(points.shape[0]):
+        y = points[i, 1]
+        if y > edge:
+            out[i] = 1.0 if u[i] < rho[ZONE_A] else 0.0
+        elif y < -edge:
+            out[i] = 1.0 if u[i] < rho[ZONE_B] else 0.0
+        else:
+            out[i] = GREY
+    return out
+
+
+@njit(cache=True)
+def _tile_reading(points: np.ndarray, tiles: np.ndarray, half: float, size: float) -> np.ndarray:
+    n_tiles = tiles.shape[0]
+    out = np.empty(points.shape[0], np.float32)
+    for i in range(points.shape[0]):
+        col = min(max(int(math.floor((points[i, 0] + half) / size)), 0), n_tiles - 1)
+        row = min(max(int(math.floor((points[i, 1] + half) / size)), 0), n_tiles - 1)
+        out[i] = tiles[row, col]
+    return out

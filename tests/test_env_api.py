@@ -9,8 +9,10 @@ robot per tick, which costs far more than the env step itself.
 from __future__ import annotations
 
 import functools
+import pickle
 import warnings
 
+import numpy as np
 import pytest
 from pettingzoo.test import (
     api_test,
@@ -81,3 +83,36 @@ def test_rgb_array_frame_shape() -> None:
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype.name == "uint8"
     assert frame.shape[0] > 100 and frame.shape[1] > 100
     assert frame.std() > 0  # not a blank canvas
+
+
+@pytest.mark.parametrize(
+    "env_kwargs",
+    [
+        pytest.param({"n_robots": 12, "comm_range": 0.4, "floor": "tiles"}, id="tiles-R0.4"),
+        pytest.param({"n_robots": 12, "conflict_handler": "min_value"}, id="min-handler"),
+    ],
+)
+def test_pickled_env_is_the_same_env(env_kwargs: dict) -> None:
+    env = swarm_decision_v0.parallel_env(**env_kwargs)
+    env.reset(seed=0)
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.config == env.config
+    first, _ = env.reset(seed=5)
+    again, _ = copy.reset(seed=5)
+    for agent in first:
+        np.testing.assert_array_equal(first[agent], again[agent])
+
+
+def test_agents_and_spaces() -> None:
+    env = swarm_decision_v0.parallel_env(n_robots=4)
+    assert env.possible_agents == ["robot_0", "robot_1", "robot_2", "robot_3"]
+    assert env.agents == []
+    observations, infos = env.reset(seed=0)
+    assert env.agents == env.possible_agents and env.agents is not env.possible_agents
+    assert list(observations) == list(infos) == env.possible_agents
+    assert env.observation_space("robot_0") is env.observation_space("robot_0")
+    assert env.observation_space("robot_0") is not env.observation_space("robot_1")
+    assert env.action_space("robot_2") is not env.action_space("robot_3")
+    for agent, obs in observations.items():
+        assert obs.dtype == np.float32
+        assert env.observation_space(agent).contains(obs)

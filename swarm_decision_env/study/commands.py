@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from swarm_decision_env.study.presets import PRESETS
@@ -44,6 +45,14 @@ def _sweep(args: argparse.Namespace) -> int:
     except (SpecError, ResultsError, ValueError) as exc:
         print(f"swarm-decision sweep: error: {exc}", file=sys.stderr)
         return 2
+    except (KeyboardInterrupt, BrokenProcessPool) as exc:
+        why = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"a worker died ({exc})"
+        print(
+            f"swarm-decision sweep: {why}; every finished episode is saved in {args.out}, "
+            "run the same command again to resume",
+            file=sys.stderr,
+        )
+        return 130 if isinstance(exc, KeyboardInterrupt) else 1
     rate = summary.ran / summary.wall_time_s * 3600 if summary.wall_time_s > 0 else 0.0
     print(
         f"sweep {spec.name}: {summary.total} episodes, {summary.skipped} already done, "

@@ -124,7 +124,7 @@ class MapRecorder:
         self._pos = np.zeros((0, 2))
         self._zone = np.zeros(0, np.int64)
         self._previous = np.zeros(0, np.int64)
-        self._masks: list[np.ndarray] = []
+        self._masks = np.zeros((0, 0), bool)
 
     def _cells_of(self, position: np.ndarray) -> np.ndarray:
         ij = np.floor((np.asarray(position, np.float64) + self.half) / self.cell).astype(np.int64)
@@ -141,30 +141,35 @@ class MapRecorder:
             self._pos = np.array(step.position, np.float64)
             self._zone = zone
             self._previous = np.full(zone.shape, -1, np.int64)
-            self._masks = [fn(step, self._previous) for fn in self._fns]
+            self._masks = self._subset_masks(step)
             return
         self.tick += 1
         b = self._blocks.block(self.tick)
-        data = self._blocks.data[b]
-        # Movement of the last tick, binned at the cell the robot left from.
-        move = np.asarray(step.position, np.float64) - self._pos
-        for k, mask in enumerate(self._masks):
-            src = self._cell[mask]
-            if src.size:
-                data[1 + 3 * k] += np.bincount(src, move[mask, 0], self.cells)
-                data[2 + 3 * k] += np.bincount(src, move[mask, 1], self.cells)
-                data[3 + 3 * k] += np.bincount(src, minlength=self.cells)
         same = cell == self._cell
         self._dwell = np.where(same, self._dwell + 1, 1)
-        stuck = self._dwell > self.stagnation_ticks
-        if stuck.any():
-            data[0] += np.bincount(cell[stuck], minlength=self.cells)
+        stuck = cell[self._dwell > self.stagnation_ticks]
+        # Movement of the last tick, binned at the cell the robot left from; all
+        # channels in one bincount over (channel, cell) indices.
+        k, i = np.nonzero(self._masks)
+        move = np.asarray(step.position, np.float64) - self._pos
+        src = (1 + 3 * k) * self.cells + self._cell[i]
+        idx = np.concatenate([stuck, src, src + self.cells, src + 2 * self.cells])
+        weights = np.concatenate([np.ones(stuck.size), move[i, 0], move[i, 1], np.ones(i.size)])
+        if idx.size:
+            flat = self._blocks.data[b].reshape(-1)  # a view of the block
+            flat += np.bincount(idx, weights, flat.size)
         changed = zone != self._zone
         self._previous = np.where(changed, self._zone, self._previous)
         self._zone = zone
         self._cell = cell
         self._pos = np.array(step.position, np.float64)
-        self._masks = [fn(step, self._previous) for fn in self._fns]
+        self._masks = self._subset_masks(step)
+
+    def _subset_masks(self, step: BatchStep) -> np.ndarray:
+        n = len(step.zone)
+        if not self._fns:
+            return np.zeros((0, n), bool)
+        return np.stack([fn(step, self._previous) for fn in self._fns])
 
     def result(self) -> dict[str, np.ndarray]:
         """Return the maps of each interval as arrays of shape (side, side), rows = y.

@@ -1,0 +1,114 @@
+"""Physics: robots stay inside the walls and never overlap beyond a stated tolerance.
+
+Chipmunk resolves contacts once per substep, so two robots closing at full
+speed can sink into each other by up to the distance they close in one
+substep, 2 * max_speed * (0.1 s / substeps): 0.05 m at the default 2
+substeps, 0.01 m at the 10 substeps of ARGoS. Those are the tolerances
+stated here, for overlap between robots and for penetration of a wall.
+
+The drive: every robot at full speed, its goal direction redrawn at random
+for about a tenth of the robots each tick (seeded); in the last 1,000 ticks
+of every period the whole swarm heads for one corner or wall middle, which
+jams it against the walls and each other. Measured (pymunk 7.4, seed 0),
+deepest overlap / wall penetration: 2 substeps over the full 60,000-tick
+episode 0.047 / 0.025 m; 10 substeps over 2,000 ticks 0.0089 / 0.0049 m.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+
+from swarm_decision_env import swarm_decision_v0
+from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.config import ROBOT_RADIUS
+from swarm_decision_env.env import BatchStep
+
+N = 150
+TICKS = 60_000
+TARGETS = np.array([[1.8, 1.8], [-1.8, -1.8], [0.0, 1.9], [-1.9, 0.0], [1.8, -1.8], [0.0, -1.9]])
+
+
+@njit(cache=True)
+def _worst(pos: np.ndarray, half: float) -> tuple[float, float]:
+    """Deepest robot-robot overlap and deepest wall penetration (m) of one state."""
+    n = pos.shape[0]
+    r = ROBOT_RADIUS
+    overlap = 0.0
+    wall = 0.0
+    for i in range(n):
+        wall = max(wall, abs(pos[i, 0]) + r - half, abs(pos[i, 1]) + r - half)
+        for j in range(i + 1, n):
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < 4.0 * r * r:
+                overlap = max(overlap, 2.0 * r - math.sqrt(d2))
+    return overlap, wall
+
+
+def _goal_towards(target: np.ndarray, pos: np.ndarray, heading: np.ndarray) -> np.ndarray:
+    """Unit goal vectors in each robot's frame pointing at ``target``."""
+    bearing = np.arctan2(target[1] - pos[:, 1], target[0] - pos[:, 0]) - heading
+    return np.column_stack([np.cos(bearing), np.sin(bearing)])
+
+
+def _drive(env, ticks: int, period: int, seed: int = 0) -> tuple[float, int, float, BatchStep]:
+    """Drive the swarm as the module docstring says; return the worst overlap seen.
+
+    Returns:
+        Deepest overlap (m), the tick it happened, deepest wall penetration (m)
+        and the last tick's outcome.
+    """
+    batch = env.reset_batch(seed=seed)
+    half = env.world.arena.half
+    n = env.config.n_robots
+    rng = np.random.default_rng(seed)
+    action = SwarmAction.idle(n, env.config.stigmergy_keys)
+    angle = rng.uniform(-math.pi, math.pi, n)
+    worst_overlap, worst_wall = _worst(batch.position, half)
+    worst_tick = 0
+    for tick in range(ticks):
+        if tick % period >= period - 1000:  # crowding: everyone heads for the same spot
+            target = TARGETS[(tick // period) % len(TARGETS)]
+            action.move[:] = _goal_towards(target, batch.position, batch.heading)
+        else:  # wandering: full speed, a fresh random direction now and then
+            redraw = rng.random(n) < 0.1
+            angle[redraw] = rng.uniform(-math.pi, math.pi, int(redraw.sum()))
+            action.move[:, 0] = np.cos(angle)
+            action.move[:, 1] = np.sin(angle)
+        batch = env.step_batch(action)
+        overlap, wall = _worst(batch.position, half)
+        if overlap > worst_overlap:
+            worst_overlap, worst_tick = overlap, tick
+        worst_wall = max(worst_wall, wall)
+        assert not batch.terminated
+    print(f"deepest overlap {worst_overlap:.5f} m (tick {worst_tick}), wall {worst_wall:.5f} m")
+    return worst_overlap, worst_tick, worst_wall, batch
+
+
+def _tolerance(env) -> float:
+    """The distance two robots close at full speed in one physics substep."""
+    return 2.0 * env.config.max_speed * 0.1 / env.config.physics_substeps
+
+
+def test_full_episode_stays_in_the_arena_without_overlap() -> None:
+    env = swarm_decision_v0.parallel_env(n_robots=N)
+    assert env.config.max_cycles == TICKS
+    tolerance = _tolerance(env)
+    assert tolerance == pytest.approx(0.05)  # the default 2 substeps
+    overlap, tick, wall, last = _drive(env, TICKS, period=3000)
+    assert last.truncated  # the whole default episode ran
+    assert wall <= tolerance, f"a robot sank {wall:.4f} m into a wall"
+    assert overlap <= tolerance, f"two robots overlapped by {overlap:.4f} m at tick {tick}"
+
+
+def test_argos_substeps_keep_overlap_under_a_centimetre() -> None:
+    env = swarm_decision_v0.parallel_env(n_robots=N, physics_substeps=10)
+    assert _tolerance(env) == pytest.approx(0.01)
+    overlap, tick, wall, _ = _drive(env, 2000, period=2000)
+    assert wall <= 0.01, f"a robot sank {wall:.4f} m into a wall"
+    assert overlap <= 0.01, f"two robots overlapped by {overlap:.4f} m at tick {tick}"

@@ -35,13 +35,9 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from swarm_decision_env.baselines.primitives import beacon_zone
-from swarm_decision_env.baselines.stigmergy import aggregates
+from swarm_decision_env.baselines import kernels as K
+from swarm_decision_env.baselines.kernels import GO_TO_ZONE, NETWORK, division_of_labor_step
 from swarm_decision_env.baselines.zone_cycle import (
-    GOAL_NEST,
-    GOAL_ZONE,
-    KEY_A,
-    KEY_B,
     ZONE_A,
     ZONE_B,
     ZONE_NONE,
@@ -54,9 +50,6 @@ from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
 
-GO_TO_ZONE = 0
-SAMPLE = 1
-NETWORK = 2
 STATE_NAMES = ("GO_TO_ZONE", "SAMPLE", "NETWORK")
 
 
@@ -124,9 +117,16 @@ class DivisionOfLabor(ZoneCyclePolicy):
 
     def _allocate(self, n: int) -> None:
         super()._allocate(n)
-        self.opinion = np.zeros(n, np.int8)
-        self.puts = np.zeros(n, np.int64)
-        self.ticks = np.zeros(n, np.int64)
+        self.opinion = self._imem[:, K.I_HELD]
+        self.puts = self._imem[:, K.I_PUTS]
+        self.ticks = self._imem[:, K.I_TICKS]
+
+    def _parameters(self) -> np.ndarray:
+        par = super()._parameters()
+        par[K.P_WEIGHT] = self.weight
+        par[K.P_READ_EVERY] = self.networker_read_every
+        par[K.P_FIRST_PUT_ZERO] = float(self.first_put_zero)
+        return par
 
     def reset(
         self, agents: Sequence[str], layout: ObservationLayout, seed: int | None = None
@@ -144,39 +144,12 @@ class DivisionOfLabor(ZoneCyclePolicy):
         self.state[:] = np.where(self.zone == ZONE_NONE, NETWORK, GO_TO_ZONE)
 
     def act(self, observations: np.ndarray) -> SwarmAction:
-        """Advance every robot's state machine by one tick and return the actions."""
-        obs = np.asarray(observations)
-        layout = self.layout
-        here = beacon_zone(layout, obs)
-        state = self.state
-        state[(state == GO_TO_ZONE) & (here == self.zone)] = SAMPLE
-        sampling = (state == SAMPLE) & (here == self.zone)
-        done = self.sampler.add(sampling, layout.field(obs, "ground"))
-        agg = aggregates(layout, obs)
-        action = self._idle()
-        if done.any():
-            self.belief[done] = self.sampler.belief()[done]
-            self.sampler.clear(done)
-            rows = np.flatnonzero(done)
-            key = np.where(self.zone[rows] == ZONE_A, KEY_A, KEY_B)
-            x = agg[rows, key]
-            value = x + self.weight * (self.belief[rows] - x)
-            if self.first_put_zero:
-                value = np.where(self.puts[rows] == 0, 0.0, value)
-            action.put[rows, key] = True
-            action.put_value[rows, key] = value
-            agg[rows, key] = value  # the own replica holds the new value after the put
-            self.puts[rows] += 1
-        reading = done | ((state == NETWORK) & (self.ticks % self.networker_read_every == 0))
-        action.get[reading, KEY_A] = True
-        action.get[reading, KEY_B] = True
-        self.opinion[reading & (agg[:, 0] > agg[:, 1])] = ZONE_A
-        self.opinion[reading & (agg[:, 1] > agg[:, 0])] = ZONE_B
-        self.ticks += 1
-        goal_kind = np.where(state == NETWORK, GOAL_NEST, GOAL_ZONE)
-        action.move = self._drive(obs, goal_kind, here)
-        action.opinion = self.opinion.astype(np.int64)
-        return action
+        """Advance every robot's state machine by one tick and return the actions.
+
+        Args:
+            observations: float32 array (N, D), one row per robot in agent order.
+        """
+        return self._step(division_of_labor_step, observations)
 
 
 _ROLE_ZONE = {"A": ZONE_A, "B": ZONE_B, "nest": ZONE_NONE}

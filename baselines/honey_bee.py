@@ -22,11 +22,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy, other_zone
-from swarm_decision_env.baselines.zone_cycle import ZONE_A, ZONE_B, check_range
+from swarm_decision_env.baselines.kernels import MODE_HONEY_BEE
+from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
+from swarm_decision_env.baselines.zone_cycle import check_range
 
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 
 
@@ -49,9 +48,11 @@ class HoneyBee(TravelCyclePolicy):
     Attributes:
         heard_sum: Per robot, sum of beliefs heard in the listen window, columns A, B.
         heard_count: Per robot, number of (sender, tick) heard, columns A, B.
+        listen_from: Per robot, the wait tick after which it listens.
     """
 
     name = "honey_bee"
+    mode = MODE_HONEY_BEE
 
     def __init__(
         self,
@@ -78,51 +79,3 @@ class HoneyBee(TravelCyclePolicy):
             avoid_angle_deg,
             max_goal_angle_deg,
         )
-
-    def _allocate(self, n: int) -> None:
-        super()._allocate(n)
-        self.heard_sum = np.zeros((n, 2), np.float64)
-        self.heard_count = np.zeros((n, 2), np.float64)
-        self.listen_from = np.zeros(n, np.int64)
-
-    def _wait_ticks(self, belief: np.ndarray) -> np.ndarray:
-        return np.maximum(np.rint(self.wait_per_belief * belief).astype(np.int64), 1)
-
-    def _listen(self, observations: np.ndarray, mask: np.ndarray) -> None:
-        count = self.layout.field(observations, "radio_count").astype(np.float64)
-        mean = self.layout.field(observations, "radio_mean").astype(np.float64)
-        listening = mask & (self.timer > self.listen_from)
-        self.heard_count[listening] += count[listening]
-        self.heard_sum[listening] += (count * mean)[listening]
-
-    def _wait_tick(self, observations: np.ndarray, action: SwarmAction, mask: np.ndarray) -> None:
-        starting = mask & (self.timer == 0)
-        if starting.any():
-            self.heard_sum[starting] = 0.0
-            self.heard_count[starting] = 0.0
-            self.listen_from[starting] = self._listen_start()[starting]
-        self._listen(observations, mask)
-        action.broadcast = np.where(mask, self.zone, 0).astype(np.int64)
-        action.belief = np.where(mask, self.belief, 0.0)
-
-    def _listen_start(self) -> np.ndarray:
-        # Listen in the last L = round(listen_fraction * W_T) ticks: the wait ticks
-        # t with W_T - L < t <= W_T read the broadcasts sent in ticks W_T - L .. W_T - 1
-        # (an observation holds what was heard during the previous tick).
-        listen = np.rint(self.listen_fraction * self.wait_length).astype(np.int64)
-        return self.wait_length - listen
-
-    def _decide(self, observations: np.ndarray, action: SwarmAction, mask: np.ndarray) -> None:
-        self._listen(observations, mask)
-        own_a = self.zone == ZONE_A
-        own_b = self.zone == ZONE_B
-        sum_a = self.heard_sum[:, 0] + np.where(own_a, self.belief, 0.0)
-        cnt_a = self.heard_count[:, 0] + own_a
-        sum_b = self.heard_sum[:, 1] + np.where(own_b, self.belief, 0.0)
-        cnt_b = self.heard_count[:, 1] + own_b
-        mean_a = np.divide(sum_a, cnt_a, out=np.zeros_like(sum_a), where=cnt_a > 0)
-        mean_b = np.divide(sum_b, cnt_b, out=np.zeros_like(sum_b), where=cnt_b > 0)
-        own_mean = np.where(own_a, mean_a, mean_b)
-        other_mean = np.where(own_a, mean_b, mean_a)
-        switch = mask & (other_mean > own_mean)
-        self.zone[switch] = other_zone(self.zone)[switch]

@@ -36,6 +36,30 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
 
 
+def avoidance_flags(
+    proximity: np.ndarray,
+    length_threshold: float = AVOID_LENGTH,
+    angle_threshold: float = AVOID_ANGLE,
+) -> np.ndarray:
+    """Return which robots avoid this tick, shape (N,).
+
+    Args:
+        proximity: Proximity readings, shape (N, 8).
+        length_threshold: Obstacle-vector length from which a robot avoids
+            (0.10, the env's predicate).
+        angle_threshold: Obstacle-vector angle off straight ahead, in radians,
+            beyond which a robot avoids (7.5 deg, the env's predicate). With
+            both thresholds at their defaults this is exactly the env's
+            ``avoiding`` info (its own function is called).
+    """
+    if length_threshold == AVOID_LENGTH and angle_threshold == AVOID_ANGLE:
+        return avoiding(proximity)
+    vec = obstacle_vector(proximity)
+    length = np.hypot(vec[..., 0], vec[..., 1])
+    angle = np.arctan2(vec[..., 1], vec[..., 0])
+    return (length >= length_threshold) | (np.abs(angle) > angle_threshold)
+
+
 def avoid(
     proximity: np.ndarray,
     goal: np.ndarray,
@@ -47,25 +71,15 @@ def avoid(
     Args:
         proximity: Proximity readings, shape (N, 8).
         goal: The behaviour's goal vectors in the robot frame, shape (N, 2).
-        length_threshold: Obstacle-vector length from which a robot avoids
-            (0.10, the env's predicate).
-        angle_threshold: Obstacle-vector angle off straight ahead, in radians,
-            beyond which a robot avoids (7.5 deg, the env's predicate). With
-            both thresholds at their defaults the flags are exactly the env's
-            ``avoiding`` info.
+        length_threshold: See :func:`avoidance_flags`.
+        angle_threshold: See :func:`avoidance_flags`.
 
     Returns:
         The goal vectors to drive (avoiding robots steer along minus their
         obstacle vector at full speed) and the avoidance flags, shape (N,).
     """
-    vec = obstacle_vector(proximity)
-    if length_threshold == AVOID_LENGTH and angle_threshold == AVOID_ANGLE:
-        flags = avoiding(proximity)
-    else:
-        length = np.hypot(vec[:, 0], vec[:, 1])
-        angle = np.arctan2(vec[:, 1], vec[:, 0])
-        flags = (length >= length_threshold) | (np.abs(angle) > angle_threshold)
-    away = -_unit(vec)
+    flags = avoidance_flags(proximity, length_threshold, angle_threshold)
+    away = -_unit(obstacle_vector(proximity))
     return np.where(flags[:, None], away, goal), flags
 
 

@@ -23,28 +23,14 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from swarm_decision_env.baselines.travel_cycle import WAIT, TravelCyclePolicy
+from swarm_decision_env.baselines.kernels import MODE_STIGMERGY
+from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
 from swarm_decision_env.baselines.zone_cycle import (
-    KEY_A,
-    KEY_B,
-    ZONE_A,
-    ZONE_B,
-    ZONE_NONE,
     check_int,
     check_range,
 )
 
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
-from swarm_decision_env.observation import ObservationLayout
-
-
-def aggregates(layout: ObservationLayout, observations: np.ndarray) -> np.ndarray:
-    """Return each robot's local replica of (agg A, agg B), unknown keys as 0.0, shape (N, 2)."""
-    known = layout.field(observations, "stig_known")[:, [KEY_A, KEY_B]] > 0.5
-    value = layout.field(observations, "stig_value")[:, [KEY_A, KEY_B]].astype(np.float64)
-    return np.where(known, value, 0.0)
 
 
 class Stigmergy(TravelCyclePolicy):
@@ -68,6 +54,7 @@ class Stigmergy(TravelCyclePolicy):
     """
 
     name = "stigmergy"
+    mode = MODE_STIGMERGY
 
     def __init__(
         self,
@@ -104,37 +91,3 @@ class Stigmergy(TravelCyclePolicy):
             avoid_angle_deg,
             max_goal_angle_deg,
         )
-
-    def _wait_ticks(self, belief: np.ndarray) -> np.ndarray:
-        return np.full(belief.shape, self.wait_ticks_fixed, np.int64)
-
-    def _wait_tick(self, observations: np.ndarray, action: SwarmAction, mask: np.ndarray) -> None:
-        update = mask & (self.timer == self.update_tick) & (self.zone != ZONE_NONE)
-        if not update.any():
-            return
-        key = np.where(self.zone == ZONE_A, KEY_A, KEY_B)
-        agg = aggregates(self.layout, observations)
-        rows = np.flatnonzero(update)
-        x = agg[rows, key[rows]]
-        action.get[rows, key[rows]] = True
-        action.put[rows, key[rows]] = True
-        action.put_value[rows, key[rows]] = x + self.weight * (self.belief[rows] - x)
-
-    def _decide(self, observations: np.ndarray, action: SwarmAction, mask: np.ndarray) -> None:
-        action.get[mask, KEY_A] = True
-        action.get[mask, KEY_B] = True
-        agg = aggregates(self.layout, observations)
-        a_larger = mask & (agg[:, 0] > agg[:, 1])
-        b_larger = mask & (agg[:, 1] > agg[:, 0])
-        if self.tie_leaves_no_group:
-            self.zone[mask] = ZONE_NONE
-        self.zone[a_larger] = ZONE_A
-        self.zone[b_larger] = ZONE_B
-
-    def _restart(self, mask: np.ndarray) -> None:
-        # A robot in no group (only with tie_leaves_no_group) waits again in the nest.
-        lost = mask & (self.zone == ZONE_NONE)
-        super()._restart(mask & ~lost)
-        self.state[lost] = WAIT
-        self.timer[lost] = 0
-        self.wait_length[lost] = self.wait_ticks_fixed

@@ -13,35 +13,34 @@ Each robot runs the same state machine (the paper's Fig. 1, left and middle):
 if it drifts out). (2) Taxis back if it drifts into a zone. At the end of
 WAIT the robot decides which zone to go to next.
 
-Subclasses give the wait length W_T, what happens in each wait tick (Honey
-Bee broadcasts and listens, Stigmergy puts at tick 45) and the decision at
-its end (which zone to go to next). The declared opinion is the assigned zone.
+Subclasses set the wait: Honey Bee broadcasts and listens for a W_T that
+grows with the belief, Stigmergy waits a fixed W_T and puts at tick 45. The
+tick itself is one call of
+:func:`~swarm_decision_env.baselines.kernels.travel_cycle_step`. The declared
+opinion is the assigned zone.
 """
 
 from __future__ import annotations
 
-from abc import abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
-from swarm_decision_env.baselines.primitives import beacon_zone
-from swarm_decision_env.baselines.zone_cycle import (
-    GOAL_NEST,
-    GOAL_ZONE,
-    NEST,
-    ZONE_A,
-    ZONE_B,
-    ZoneCyclePolicy,
+from swarm_decision_env.baselines import kernels as K
+from swarm_decision_env.baselines.kernels import (
+    GO_TO_ZONE,
+    MODE_HONEY_BEE,
+    RETURN,
+    SAMPLE,
+    WAIT,
+    travel_cycle_step,
 )
+from swarm_decision_env.baselines.zone_cycle import ZONE_A, ZONE_B, ZoneCyclePolicy
 
 from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.observation import ObservationLayout
 
-GO_TO_ZONE = 0
-SAMPLE = 1
-RETURN = 2
-WAIT = 3
 STATE_NAMES = ("GO_TO_ZONE", "SAMPLE", "RETURN", "WAIT")
+__all__ = ["GO_TO_ZONE", "RETURN", "SAMPLE", "STATE_NAMES", "WAIT", "TravelCyclePolicy"]
 
 
 class TravelCyclePolicy(ZoneCyclePolicy):
@@ -58,11 +57,34 @@ class TravelCyclePolicy(ZoneCyclePolicy):
         cycles: Completed decisions per robot.
     """
 
+    mode = MODE_HONEY_BEE
+    # The wait's parameters, set by the subclasses.
+    wait_per_belief = 100.0
+    listen_fraction = 0.4
+    wait_ticks_fixed = 50
+    update_tick = 45
+    weight = 0.9
+    tie_leaves_no_group = False
+
     def _allocate(self, n: int) -> None:
         super()._allocate(n)
-        self.timer = np.zeros(n, np.int64)
-        self.wait_length = np.zeros(n, np.int64)
-        self.cycles = np.zeros(n, np.int64)
+        self.timer = self._imem[:, K.I_TIMER]
+        self.wait_length = self._imem[:, K.I_WAIT]
+        self.listen_from = self._imem[:, K.I_LISTEN]
+        self.cycles = self._imem[:, K.I_CYCLES]
+        self.heard_sum = self._mem[:, K.S_SUM_A : K.S_SUM_B + 1]
+        self.heard_count = self._mem[:, K.S_COUNT_A : K.S_COUNT_B + 1]
+
+    def _parameters(self) -> np.ndarray:
+        par = super()._parameters()
+        par[K.P_MODE] = self.mode
+        par[K.P_WAIT_PER_BELIEF] = self.wait_per_belief
+        par[K.P_LISTEN_FRACTION] = self.listen_fraction
+        par[K.P_WAIT_FIXED] = self.wait_ticks_fixed
+        par[K.P_UPDATE_TICK] = self.update_tick
+        par[K.P_WEIGHT] = self.weight
+        par[K.P_TIE_NO_GROUP] = float(self.tie_leaves_no_group)
+        return par
 
     def reset(
         self, agents: Sequence[str], layout: ObservationLayout, seed: int | None = None
@@ -78,57 +100,10 @@ class TravelCyclePolicy(ZoneCyclePolicy):
         self.zone[:] = np.where(self.ids % 2 == 0, ZONE_A, ZONE_B)
         self.state[:] = GO_TO_ZONE
 
-    @abstractmethod
-    def _wait_ticks(self, belief: np.ndarray) -> np.ndarray:
-        """Return W_T in ticks (>= 1) for robots with these beliefs."""
-
-    @abstractmethod
-    def _wait_tick(self, observations: np.ndarray, action: SwarmAction, mask: np.ndarray) -> None:
-        """Fill the messaging of the robots in ``mask`` (WAIT, before their end)."""
-
-    @abstractmethod
-    def _decide(self, observations: np.ndarray, action: SwarmAction, mask: np.ndarray) -> None:
-        """Update ``self.zone`` of the robots in ``mask`` (their WAIT just ended)."""
-
-    def _restart(self, mask: np.ndarray) -> None:
-        """Send the robots in ``mask`` on their next cycle (after a decision)."""
-        self.state[mask] = GO_TO_ZONE
-
     def act(self, observations: np.ndarray) -> SwarmAction:
-        """Advance every robot's state machine by one tick and return the actions."""
-        obs = np.asarray(observations)
-        here = beacon_zone(self.layout, obs)
-        state = self.state
-        state[(state == GO_TO_ZONE) & (here == self.zone)] = SAMPLE
-        sampling = (state == SAMPLE) & (here == self.zone)
-        done = self.sampler.add(sampling, self.layout.field(obs, "ground"))
-        if done.any():
-            self.belief[done] = self.sampler.belief()[done]
-            self.sampler.clear(done)
-            state[done] = RETURN
-        home = (state == RETURN) & (here == NEST)
-        if home.any():
-            state[home] = WAIT
-            self.timer[home] = 0
-            self.wait_length[home] = self._wait_ticks(self.belief[home])
-        action = self._idle()
-        waiting = state == WAIT
-        finished = waiting & (self.timer >= self.wait_length)
-        active = waiting & ~finished
-        self._wait_tick(obs, action, active)
-        self.timer[active] += 1
-        if finished.any():
-            self._decide(obs, action, finished)
-            self.cycles[finished] += 1
-            self._restart(finished)
-        goal_kind = np.where(
-            (self.state == GO_TO_ZONE) | (self.state == SAMPLE), GOAL_ZONE, GOAL_NEST
-        )
-        action.move = self._drive(obs, goal_kind, here)
-        action.opinion = self.zone.astype(np.int64)
-        return action
+        """Advance every robot's state machine by one tick and return the actions.
 
-
-def other_zone(zone: np.ndarray) -> np.ndarray:
-    """Return zone B for zone A and zone A for zone B (anything else: A)."""
-    return np.where(zone == ZONE_A, ZONE_B, ZONE_A).astype(np.int8)
+        Args:
+            observations: float32 array (N, D), one row per robot in agent order.
+        """
+        return self._step(travel_cycle_step, observations)

@@ -15,18 +15,11 @@ collision avoidance on top. Subclasses decide the states and what to send.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
+from swarm_decision_env.baselines import kernels as K
 from swarm_decision_env.baselines.policy import SwarmPolicy
-from swarm_decision_env.baselines.primitives import (
-    GroundSampler,
-    LightTracker,
-    avoid,
-    diffusion,
-    limit_turn,
-    phototaxis,
-)
 
 from swarm_decision_env.actions import OPINION_A, OPINION_B, SwarmAction
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
@@ -39,10 +32,6 @@ NEST = 0  # beacon_zone() value when no beacon is heard
 
 KEY_A = 0  # stigmergy key holding the aggregate of zone A
 KEY_B = 1  # stigmergy key holding the aggregate of zone B
-
-# What a robot drives towards this tick (before collision avoidance).
-GOAL_ZONE = 0  # taxis towards the assigned zone; diffuse once inside it
-GOAL_NEST = 1  # taxis towards the nest; diffuse once inside it
 
 
 class ZoneCyclePolicy(SwarmPolicy):
@@ -112,13 +101,36 @@ class ZoneCyclePolicy(SwarmPolicy):
         self._allocate(0)
 
     def _allocate(self, n: int) -> None:
-        self.zone = np.zeros(n, np.int8)
-        self.state = np.zeros(n, np.int8)
-        self.sampler = GroundSampler(n, self.samples)
-        self.light = LightTracker(n)
-        self.belief = np.zeros(n, np.float64)
-        self.avoid_ticks = np.zeros(n, np.int64)
+        # Each robot's memory: one row of an int64 and of a float64 array (the
+        # kernels' packed layout); the named attributes are views of columns.
+        self._imem = np.zeros((n, K.I_COLUMNS), np.int64)
+        self._mem = np.zeros((n, K.S_COLUMNS), np.float64)
+        self._mem[:, K.S_LIGHT_X] = 1.0  # no light seen yet: straight ahead
+        self.zone = self._imem[:, K.I_ZONE]
+        self.state = self._imem[:, K.I_STATE]
+        self.sample_count = self._imem[:, K.I_COUNT]
+        self.avoid_ticks = self._imem[:, K.I_AVOID]
+        self.sample_total = self._mem[:, K.S_TOTAL]
+        self.belief = self._mem[:, K.S_BELIEF]
+        self.light_direction = self._mem[:, K.S_LIGHT_X : K.S_LIGHT_Y + 1]
         self.last_avoiding = np.zeros(n, np.bool_)
+
+    def _parameters(self) -> np.ndarray:
+        """The kernel's parameter vector (subclasses add their own entries)."""
+        par = np.zeros(K.P_COUNT, np.float64)
+        par[K.P_SAMPLES] = self.samples
+        par[K.P_DIFFUSION_SPEED] = self.diffusion_speed
+        par[K.P_TAXIS_SPEED] = self.taxis_speed
+        par[K.P_AVOIDANCE_SPEED] = self.avoidance_speed
+        par[K.P_AVOID_LENGTH] = self.avoid_length
+        par[K.P_AVOID_ANGLE] = self.avoid_angle
+        if self.max_goal_angle_deg is None:
+            par[K.P_MAX_ANGLE] = -1.0
+        else:
+            par[K.P_MAX_ANGLE] = math.radians(self.max_goal_angle_deg)
+            par[K.P_COS_MAX_ANGLE] = math.cos(par[K.P_MAX_ANGLE])
+            par[K.P_SIN_MAX_ANGLE] = math.sin(par[K.P_MAX_ANGLE])
+        return par
 
     def reset(
         self, agents: Sequence[str], layout: ObservationLayout, seed: int | None = None
@@ -141,43 +153,38 @@ class ZoneCyclePolicy(SwarmPolicy):
                 f"{KEY_A} (zone A) and key {KEY_B} (zone B)"
             )
         self._allocate(self.n)
+        slices = layout.slices
+        self._offsets = np.array([slices[f].start for f in K.FIELD_ORDER], np.int64)
+        self._params = self._parameters()
 
     # ----------------------------------------------------------------- helpers
-    def _idle(self) -> SwarmAction:
-        return SwarmAction.idle(self.n, self.layout.keys)
+    def _step(self, kernel: Callable[..., None], observations: np.ndarray) -> SwarmAction:
+        """Run one tick of ``kernel`` on the observations; return the actions.
 
-    def _drive(
-        self, observations: np.ndarray, goal_kind: np.ndarray, here: np.ndarray
-    ) -> np.ndarray:
-        """Goal vectors for this tick, with collision avoidance applied and counted.
-
-        Args:
-            observations: (N, D) observations.
-            goal_kind: GOAL_ZONE or GOAL_NEST per robot.
-            here: Zone heard from the beacons (NEST, ZONE_A, ZONE_B) per robot.
-
-        Returns:
-            Goal vectors (N, 2) in the robot frame, length <= 1.
+        The avoidance flags of this tick (the env's predicate on each robot's
+        own proximity readings) are left in ``last_avoiding``.
         """
-        layout = self.layout
-        direction = self.light.update(layout.field(observations, "light").astype(np.float64))
-        # Zone A lies towards the light: phototaxis goes to A, antiphototaxis to B.
-        # Heading for the assigned zone: towards the light iff the zone is A.
-        # Heading for the nest: from A away from the light, from B towards it.
-        to_zone = goal_kind == GOAL_ZONE
-        toward_light = np.where(to_zone, self.zone == ZONE_A, here == ZONE_B)
-        taxis = phototaxis(direction, toward_light) * self.taxis_speed
-        arrived = np.where(to_zone, here == self.zone, here == NEST)
-        goal = np.where(arrived[:, None], diffusion(self.n) * self.diffusion_speed, taxis)
-        moved, flags = avoid(
-            layout.field(observations, "proximity"), goal, self.avoid_length, self.avoid_angle
+        obs = np.ascontiguousarray(observations, np.float32)
+        n, keys = self.n, self.layout.keys
+        if obs.shape != (n, self.layout.size):
+            raise ValueError(
+                f"observations have shape {obs.shape}, expected {(n, self.layout.size)} "
+                "(one row per robot, in agent order)"
+            )
+        before = self.avoid_ticks.copy()
+        out = np.empty((n, K.A_PUT + 3 * keys + 1), np.float64)
+        kernel(obs, self._offsets, self._params, keys, self._imem, self._mem, out)
+        self.last_avoiding = self.avoid_ticks > before
+        put = K.A_PUT
+        return SwarmAction(
+            move=out[:, K.A_MOVE_X : K.A_MOVE_Y + 1],
+            broadcast=out[:, K.A_BROADCAST].astype(np.int64),
+            belief=out[:, K.A_BELIEF],
+            put=out[:, put : put + keys] > 0.5,
+            put_value=out[:, put + keys : put + 2 * keys],
+            get=out[:, put + 2 * keys : put + 3 * keys] > 0.5,
+            opinion=out[:, -1].astype(np.int64),
         )
-        moved[flags] *= self.avoidance_speed
-        if self.max_goal_angle_deg is not None:
-            moved = limit_turn(moved, math.radians(self.max_goal_angle_deg))
-        self.avoid_ticks += flags
-        self.last_avoiding = flags
-        return moved
 
 
 def check_int(name: str, value: object, low: int) -> None:

@@ -6,7 +6,9 @@ defaults otherwise) runs through the array fast path
 the random column steps the same env with random actions drawn before the
 timer starts, so it measures the env alone. The policy's own cost is timed
 separately: ``act()`` replayed on the recorded observations, in microseconds
-per call. Figures are for one process on this machine: quote them as ratios.
+per call, wall clock and process CPU time (the latter is less sensitive to
+other load on the machine). Figures are for one process on this machine:
+quote them as ratios.
 
     python benchmarks/policy_throughput.py [--n 150] [--ticks 2000] [--warmup 200]
 """
@@ -19,16 +21,14 @@ import time
 import numpy as np
 from swarm_decision_env.baselines import STRATEGIES, RandomPolicy, make
 
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.env import SwarmDecisionEnv
 
 
-class _NoConsensus:
-    """Keeps the episode from terminating: declared opinions alternate A / B."""
-
-    @staticmethod
-    def mix(action):  # noqa: ANN001, ANN205 - a tiny benchmark helper
-        action.opinion = np.arange(len(action.opinion)) % 2 + 1
-        return action
+def mixed(action: SwarmAction) -> SwarmAction:
+    """Keep the episode from ending: the declared opinions alternate A / B."""
+    action.opinion = np.arange(len(action.opinion)) % 2 + 1
+    return action
 
 
 def time_random(n: int, ticks: int, warmup: int, seed: int) -> float:
@@ -36,7 +36,7 @@ def time_random(n: int, ticks: int, warmup: int, seed: int) -> float:
     policy = RandomPolicy()
     step = env.reset_batch(seed=seed)
     policy.reset(env.possible_agents, env.layout, seed=seed)
-    actions = [_NoConsensus.mix(policy.act(step.observations)) for _ in range(ticks + warmup)]
+    actions = [mixed(policy.act(step.observations)) for _ in range(ticks + warmup)]
     for a in actions[:warmup]:
         env.step_batch(a)
     start = time.perf_counter()
@@ -45,26 +45,29 @@ def time_random(n: int, ticks: int, warmup: int, seed: int) -> float:
     return ticks / (time.perf_counter() - start)
 
 
-def time_strategy(name: str, n: int, ticks: int, warmup: int, seed: int) -> tuple[float, float]:
+def time_strategy(
+    name: str, n: int, ticks: int, warmup: int, seed: int
+) -> tuple[float, float, float]:
     env = SwarmDecisionEnv(n_robots=n, comm_range=0.8, max_cycles=10 * (ticks + warmup))
     policy = make(name)
     step = env.reset_batch(seed=seed)
     policy.reset(env.possible_agents, env.layout, seed=seed)
     for _ in range(warmup):
-        step = env.step_batch(_NoConsensus.mix(policy.act(step.observations)))
+        step = env.step_batch(mixed(policy.act(step.observations)))
     recorded = []
     start = time.perf_counter()
     for _ in range(ticks):
         recorded.append(step.observations)
-        step = env.step_batch(_NoConsensus.mix(policy.act(step.observations)))
+        step = env.step_batch(mixed(policy.act(step.observations)))
     steps_per_s = ticks / (time.perf_counter() - start)
     replay = make(name)
     replay.reset(env.possible_agents, env.layout, seed=seed)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for obs in recorded:
         replay.act(obs)
     act_us = 1e6 * (time.perf_counter() - start) / ticks
-    return steps_per_s, act_us
+    act_cpu_us = 1e6 * (time.process_time() - cpu) / ticks
+    return steps_per_s, act_us, act_cpu_us
 
 
 def main() -> None:
@@ -76,11 +79,13 @@ def main() -> None:
     args = parser.parse_args()
     rand = time_random(args.n, args.ticks, args.warmup, args.seed)
     print(f"N = {args.n}, R = 0.8 m, {args.ticks} timed ticks after {args.warmup} warm-up ticks")
-    print(f"{'policy':18s} {'steps/s':>9s} {'vs random':>9s} {'act() us':>9s}")
-    print(f"{'random (env only)':18s} {rand:9.0f} {1.0:9.2f} {'-':>9s}")
+    print(
+        f"{'policy':18s} {'steps/s':>9s} {'vs random':>9s} {'act() us':>9s} {'act() CPU us':>12s}"
+    )
+    print(f"{'random (env only)':18s} {rand:9.0f} {1.0:9.2f} {'-':>9s} {'-':>12s}")
     for name in STRATEGIES:
-        sps, act_us = time_strategy(name, args.n, args.ticks, args.warmup, args.seed)
-        print(f"{name:18s} {sps:9.0f} {sps / rand:9.2f} {act_us:9.1f}")
+        sps, act_us, cpu_us = time_strategy(name, args.n, args.ticks, args.warmup, args.seed)
+        print(f"{name:18s} {sps:9.0f} {sps / rand:9.2f} {act_us:9.1f} {cpu_us:12.1f}")
 
 
 if __name__ == "__main__":

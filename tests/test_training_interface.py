@@ -145,17 +145,25 @@ def test_same_seed_same_trajectory_and_rho_pairs_are_drawn():
 
 def test_reward_terms_sum_over_the_held_ticks():
     env = LearnableSwarmEnv(
-        n_robots=3, max_cycles=100, decision_period=5, reward_opinion_mismatch=-1.0,
+        n_robots=3, max_cycles=100, decision_period=5, reward_undecided=-1.0,
+        reward_opinion_wrong=-2.0,
         rho_pairs=[[0.9, 0.1]], reward_time=-0.5,
     )  # fmt: skip
     env.reset(seed=0)
-    # robots 0, 1 declare A (better), robot 2 B: robot 2 pays the mismatch 5 times
+    # robot 0 declares A (better), robot 1 nothing, robot 2 B (worse), for 5 ticks each
     _, rewards, term, _, _ = env.step(
-        dict(zip(env.agents, np.array([[0, 1, 0, 0, 0]] * 2 + [[0, 2, 0, 0, 0]]), strict=True))
+        dict(
+            zip(
+                env.agents,
+                np.array([[0, 1, 0, 0, 0], [0, 0, 0, 0, 0], [0, 2, 0, 0, 0]]),
+                strict=True,
+            )
+        )
     )
     assert not any(term.values())
     assert rewards["robot_0"] == pytest.approx(-2.5)
-    assert rewards["robot_2"] == pytest.approx(-7.5)
+    assert rewards["robot_1"] == pytest.approx(-2.5 - 5.0)
+    assert rewards["robot_2"] == pytest.approx(-2.5 - 10.0)
 
 
 def test_episode_end_reports_metrics_and_truncation():

@@ -56,7 +56,8 @@ WRAPPER_DEFAULTS: dict[str, Any] = {
     "decision_period": 10,
     "samples": 50,
     "avoidance": True,
-    "reward_opinion_mismatch": 0.0,
+    "reward_undecided": 0.0,
+    "reward_opinion_wrong": 0.0,
     "rho_pairs": [[0.9, 0.1], [0.1, 0.9]],
 }
 ENV_DEFAULTS: dict[str, Any] = {"n_robots": 24, "max_cycles": 3000}

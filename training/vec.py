@@ -42,6 +42,12 @@ class SeededVecEnv(SB3VecEnvWrapper):
             return [None] * self.num_envs
         return [seed + i for i in range(self.num_envs)]
 
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        """Return an attribute per sub-env (``render_mode`` from the wrapper itself)."""
+        if attr_name == "render_mode":
+            return [self.render_mode] * self.num_envs
+        return super().get_attr(attr_name, indices)
+
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> Any:
         """Reset every copy; a stored or given seed reaches copy i as ``seed + i``."""
         if seed is not None:

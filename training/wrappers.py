@@ -7,9 +7,13 @@ and changes only the interface a network learns on:
 - observations: the on-board features of :mod:`swarm_decision_env.training.features`;
 - actions: a flat mode of :mod:`swarm_decision_env.training.modes`, each
   decision held for ``decision_period`` ticks (one step of the wrapper);
-- rewards: the env's team reward summed over those ticks, plus an optional
-  per-robot shaping term ``reward_opinion_mismatch`` (per tick in which the
-  robot's declared opinion is not the better zone: undecided or wrong);
+- rewards: the env's team reward summed over those ticks, plus optional
+  per-robot shaping terms, per tick: ``reward_undecided`` while the robot
+  declares no opinion and ``reward_opinion_wrong`` while it declares the
+  worse zone (ground truth is used for the reward only, never observed).
+  Make the wrong term the more negative one: if a guess cost no more than
+  staying undecided, an uninformed robot would guess, and a deterministic
+  policy makes every robot guess the same zone on the first tick;
 - tasks: ``rho_pairs`` draws the two zones' fill ratios per episode from a
   list, so that "always declare A" is not a solution (the light is always
   above zone A; a robot must sample the floor to tell the zones apart).
@@ -34,6 +38,7 @@ from pettingzoo import ParallelEnv
 from swarm_decision_env.training.features import FeatureLayout
 from swarm_decision_env.training.modes import Controller, action_space
 
+from swarm_decision_env.actions import OPINION_A, OPINION_B, OPINION_UNDECIDED
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.env import SwarmDecisionEnv
 
@@ -58,8 +63,8 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         decision_period: Env ticks per wrapper step (each decision is held).
         samples: S_T of the features' running sample means.
         avoidance: Collision avoidance under the goal mode's vector.
-        reward_opinion_mismatch: Per-robot reward per tick whose declared
-            opinion is not the better zone (use <= 0; 0 turns it off).
+        reward_undecided: Per-robot reward per tick with no declared opinion.
+        reward_opinion_wrong: Per-robot reward per tick declaring the worse zone.
         rho_pairs: Per-episode (rho_a, rho_b) drawn uniformly from this list
             (None: the env's own ``rho_a``, ``rho_b``).
         **env_kwargs: Keywords of the env (:class:`EnvConfig`); unknown names
@@ -78,16 +83,22 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         decision_period: int = 10,
         samples: int = 50,
         avoidance: bool = True,
-        reward_opinion_mismatch: float = 0.0,
+        reward_undecided: float = 0.0,
+        reward_opinion_wrong: float = 0.0,
         rho_pairs: Sequence[Sequence[float]] | None = None,
         **env_kwargs: Any,
     ) -> None:
         EzPickle.__init__(
             self, mode=mode, decision_period=decision_period, samples=samples, avoidance=avoidance,
-            reward_opinion_mismatch=reward_opinion_mismatch, rho_pairs=rho_pairs, **env_kwargs,
+            reward_undecided=reward_undecided, reward_opinion_wrong=reward_opinion_wrong,
+            rho_pairs=rho_pairs, **env_kwargs,
         )  # fmt: skip
-        if not math.isfinite(reward_opinion_mismatch):
-            raise ValueError(f"reward_opinion_mismatch={reward_opinion_mismatch!r} must be finite")
+        for name, value in (
+            ("reward_undecided", reward_undecided),
+            ("reward_opinion_wrong", reward_opinion_wrong),
+        ):
+            if not math.isfinite(value):
+                raise ValueError(f"{name}={value!r} must be finite")
         base = EnvConfig.from_kwargs(**env_kwargs)
         pairs = _check_pairs(rho_pairs) or [(base.rho_a, base.rho_b)]
         self.rho_pairs = pairs
@@ -95,7 +106,8 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         self.env = self.envs[0]
         self.controller = Controller(mode, decision_period, samples, avoidance)
         self.mode = mode
-        self.reward_opinion_mismatch = float(reward_opinion_mismatch)
+        self.reward_undecided = float(reward_undecided)
+        self.reward_opinion_wrong = float(reward_opinion_wrong)
         self.features_layout = FeatureLayout(base.stigmergy_keys)
         self.possible_agents = list(self.env.possible_agents)
         self.agents: list[str] = []
@@ -157,8 +169,10 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         while True:
             step = self.env.step_batch(ctrl.act())
             rewards += step.rewards
-            if self.reward_opinion_mismatch and self._better:
-                rewards += self.reward_opinion_mismatch * (step.opinion != self._better)
+            if self._better:
+                worse = OPINION_A + OPINION_B - self._better
+                rewards += self.reward_undecided * (step.opinion == OPINION_UNDECIDED)
+                rewards += self.reward_opinion_wrong * (step.opinion == worse)
             ctrl.observe(step.observations)
             if step.episode is not None or ctrl.due():
                 break

@@ -132,6 +132,9 @@ def stagnation_figure(label: str, r: float, by_n: dict[int, Any], folder: Path) 
             agg = by_n[n]
             im = ax.imshow(agg["stagnation"][iv], origin="lower", extent=tuple(agg["extent"]),
                            cmap="inferno", vmin=0.0, vmax=vmax)
+            x0, x1, y0, y1 = agg["extent"]
+            for edge in (-1.0, 1.0):  # the nest's borders with zones B and A
+                ax.axhline(edge * (y1 - y0) / 4.0, color="white", lw=0.5, ls="--", alpha=0.6)
             ax.set_xticks([])
             ax.set_yticks([])
             if i == 0:
@@ -154,6 +157,12 @@ def movement_figure(label: str, r: float, by_n: dict[int, Any], folder: Path) ->
     fig, axes = plt.subplots(
         len(subsets), len(ns), figsize=(2.8 * len(ns), 2.8 * len(subsets)), squeeze=False
     )
+    # One arrow scale per figure: the 90th percentile of the cells' mean
+    # displacements spans 0.9 cell (a few sparse cells would dwarf the rest).
+    lengths = [np.hypot(u, v)[c > 0] for n in ns for s in subsets
+               for u, v, c in [by_n[n]["movement"][(s, interval)]]]
+    pooled = np.concatenate(lengths) if lengths else np.zeros(0)
+    typical = float(np.percentile(pooled, 90)) if pooled.size else 1.0
     for i, s in enumerate(subsets):
         for j, n in enumerate(ns):
             ax = axes[i][j]
@@ -164,9 +173,11 @@ def movement_figure(label: str, r: float, by_n: dict[int, Any], folder: Path) ->
             centres = x0 + (np.arange(side) + 0.5) * (x1 - x0) / side
             xx, yy = np.meshgrid(centres, centres)  # a square arena
             seen = count > 0
+            step = (x1 - x0) / side
             if seen.any():
                 ax.quiver(xx[seen], yy[seen], u[seen], v[seen], np.log1p(count[seen]),
-                          cmap="viridis", angles="xy", pivot="mid")
+                          cmap="viridis", angles="xy", pivot="mid", scale_units="xy",
+                          scale=(typical or 1.0) / (0.9 * step), width=0.006)
             for edge in (-1.0, 1.0):
                 ax.axhline(edge * (y1 - y0) / 4.0, color="grey", lw=0.6, ls="--")
             ax.set_xlim(x0, x1)

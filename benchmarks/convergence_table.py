@@ -10,11 +10,13 @@ per robot and conflicts per robot, the paper's two other Fig. 3 metrics.
 
     nice -n 10 python benchmarks/convergence_table.py [--seeds 5] [--workers 2]
         [--n 6 60 150] [--r 0.4 1.2] [--max-cycles 60000] [--csv out.csv]
+        [--from-csv out.csv]   # print the tables of finished rows, e.g. of an interrupted run
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import math
 import time
 from collections import defaultdict
@@ -43,6 +45,9 @@ def main() -> None:
     parser.add_argument("--strategies", nargs="+", default=list(STRATEGIES))
     parser.add_argument("--max-cycles", type=int, default=60_000)
     parser.add_argument("--csv", default=None, help="also write one row per episode here")
+    parser.add_argument(
+        "--from-csv", default=None, help="print the tables of a (partial) --csv file, run nothing"
+    )
     args = parser.parse_args()
     specs = [
         EpisodeSpec(s, seed, {"n_robots": n, "comm_range": r, "max_cycles": args.max_cycles})
@@ -51,17 +56,51 @@ def main() -> None:
         for s in args.strategies
         for seed in range(args.seeds)
     ]
-    cells: dict[tuple[str, int, float], list] = defaultdict(list)
-    rows = []
     start = time.perf_counter()
-    for spec, res in run_many(specs, workers=args.workers, desc="convergence table"):
-        key = (spec.policy, spec.env_kwargs["n_robots"], spec.env_kwargs["comm_range"])
-        cells[key].append(res)
-        rows.append({**res.as_dict(), **spec.env_kwargs})
-    wall = time.perf_counter() - start
+    rows = read_rows(args.from_csv) if args.from_csv else run_rows(specs, args)
+    print_tables(rows, args, time.perf_counter() - start)
+
+
+def run_rows(specs: list[EpisodeSpec], args: argparse.Namespace) -> list[dict]:
+    rows: list[dict] = []
+    writer = None
+    fh = open(args.csv, "w", newline="") if args.csv else None  # noqa: SIM115 - closed below
+    try:
+        for spec, res in run_many(specs, workers=args.workers, desc="convergence table"):
+            row = {k: v for k, v in res.as_dict().items() if k != "env_kwargs"}
+            row.update(spec.env_kwargs)
+            rows.append(row)
+            if fh is not None:  # one row per finished episode: an interrupted run keeps them
+                if writer is None:
+                    writer = csv.DictWriter(fh, fieldnames=list(row))
+                    writer.writeheader()
+                writer.writerow(row)
+                fh.flush()
+    finally:
+        if fh is not None:
+            fh.close()
+    return rows
+
+
+def read_rows(path: str) -> list[dict]:
+    def parse(key: str, text: str) -> object:
+        if key in ("policy", "consensus"):
+            return text or None
+        if key in ("converged", "correct"):
+            return text == "True"
+        return float(text) if text != "" else None
+
+    with open(path, newline="") as fh:
+        return [{k: parse(k, v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def print_tables(rows: list[dict], args: argparse.Namespace, wall: float) -> None:
+    cells: dict[tuple[str, int, float], list[dict]] = defaultdict(list)
+    for row in rows:
+        cells[(row["policy"], int(row["n_robots"]), float(row["comm_range"]))].append(row)
     limit_s = args.max_cycles / 10.0
     head = f"{'strategy':8s} {'N':>4s} " + " ".join(f"{'R=' + str(r) + ' m':>18s}" for r in args.r)
-    for title, fmt in (
+    for title, metric in (
         ("median convergence time, s (converged/seeds)", None),
         ("median collision-avoidance time per robot, s", "collision_time_per_robot_s"),
         ("median stigmergy conflicts per robot", "conflicts_per_robot"),
@@ -72,21 +111,15 @@ def main() -> None:
                 out = []
                 for r in args.r:
                     res = cells[(s, n, r)]
-                    if fmt is None:
-                        out.append(median_time([x.convergence_time_s for x in res], limit_s))
+                    if not res:
+                        out.append("-")
+                    elif metric is None:
+                        out.append(median_time([x["convergence_time_s"] for x in res], limit_s))
                     else:
-                        out.append(f"{float(np.median([getattr(x, fmt) for x in res])):10.2f}")
+                        out.append(f"{float(np.median([x[metric] for x in res])):10.2f}")
                 print(f"{SHORT.get(s, s):8s} {n:4d} " + " ".join(f"{c:>18s}" for c in out))
     wrong = [r for r in rows if r["converged"] and not r["correct"]]
     print(f"\n{len(rows)} episodes, {len(wrong)} converged to the worse zone, wall {wall:.0f} s")
-    if args.csv:
-        import csv
-
-        with open(args.csv, "w", newline="") as fh:
-            keys = [k for k in rows[0] if k != "env_kwargs"]
-            writer = csv.DictWriter(fh, fieldnames=keys, extrasaction="ignore")
-            writer.writeheader()
-            writer.writerows(rows)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ import pytest
 from swarm_decision_env.baselines import names, register
 from swarm_decision_env.baselines.policy import RandomPolicy
 
-from swarm_decision_env.study import ResultsDir, preset, run_sweep
+from swarm_decision_env.study import ResultsDir, commands, preset, run_sweep
 from swarm_decision_env.study.findings import FINDINGS
 from swarm_decision_env.study.report import write_report
 from swarm_decision_env.study.runner import pending_tasks, run_task
@@ -74,7 +74,7 @@ def test_smoke_sweep_then_plot_and_report(tmp_path: Path) -> None:
     assert len(rows) >= 2 and rows["error"].isna().all()
     assert set(rows["config_hash"]) == {p.stem for p in (out / "maps").glob("*.npz")}
 
-    assert subprocess.run([*CLI, "plot", str(out)], timeout=300).returncode == 0
+    assert commands.main(["plot", str(out)]) == 0
     pngs = sorted((out / "figures").glob("*.png"))
     names_ = {p.stem for p in pngs}
     assert "fig3_metrics" in names_
@@ -85,7 +85,7 @@ def test_smoke_sweep_then_plot_and_report(tmp_path: Path) -> None:
         assert img.ndim == 3 and img.shape[0] > 50 and img.shape[1] > 50
         assert (p.with_suffix(".pdf")).read_bytes()[:5] == b"%PDF-"
 
-    assert subprocess.run([*CLI, "report", str(out)], timeout=300).returncode == 0
+    assert commands.main(["report", str(out)]) == 0
     text = (out / "report.md").read_text()
     for _, title, _, _ in FINDINGS:
         assert title in text
@@ -102,7 +102,7 @@ def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path: Path, referen
         '[[policies]]\nname = "random"\nenv = { n_robots = [6, 8] }\n'
     )
     out = tmp_path / "results"
-    cmd = [*CLI, "sweep", "--spec", str(spec_file), "--out", str(out), "--workers", "1"]
+    cmd = [*CLI, "sweep", "--spec", str(spec_file), "--out", str(out), "--workers", "2"]
     proc = subprocess.Popen(
         [*cmd, "--no-progress"],
         start_new_session=True,

@@ -189,7 +189,8 @@ def run_sweep(
     Args:
         spec: The sweep.
         out: Results folder (created if missing).
-        backend: ``"process"`` (a local process pool) or ``"ray"``.
+        backend: ``"process"`` (a local process pool; with one worker, the
+            episodes run in this process) or ``"ray"``.
         workers: Parallel episodes (default: the number of cores).
         address: Ray cluster address (``ray`` backend); a local cluster with
             ``workers`` CPUs when None.
@@ -212,11 +213,12 @@ def run_sweep(
     start = time.perf_counter()
     ran = errors = robot_ticks = 0
     if todo:
-        stream = (
-            _ray_results(todo, spec.maps, workers, address, spec.imports)
-            if backend == "ray"
-            else _process_results(todo, spec.maps, workers, spec.imports)
-        )
+        if backend == "ray":
+            stream = _ray_results(todo, spec.maps, workers, address, spec.imports)
+        elif workers == 1:  # in this process: no start-up cost, debuggers work
+            stream = (run_task(t, spec.maps, spec.imports) for t in todo)
+        else:
+            stream = _process_results(todo, spec.maps, workers, spec.imports)
         bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="ep", disable=not progress)
         try:
             for row, maps in stream:

@@ -1,12 +1,15 @@
 """Neighbour queries on a uniform cell grid (numba), so cost grows with N.
 
-A query bins the points into square cells at least as wide as the radius and
+A query bins the points into square cells at least as wide as the radius (at
+most about 2 sqrt(N) + 2 of them per side) and
 compares each point only with the points of its own and the 8 adjacent cells.
 The result is a CSR adjacency: the neighbours of point ``i`` are
 ``indices[indptr[i]:indptr[i + 1]]``, in increasing order, never ``i`` itself.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -17,7 +20,10 @@ def _bin(
     pos: np.ndarray, half: float, cell: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
     n = pos.shape[0]
-    ncell = max(1, int(2.0 * half / cell))
+    # Cells may be wider than the radius, never narrower; cap their number near
+    # 4 N so that a tiny radius (comm_range=0) does not allocate and scan
+    # millions of empty cells (4,000 x 4,000 at a 1 mm floor on the cell width).
+    ncell = max(1, min(int(2.0 * half / cell), 2 * int(math.sqrt(n)) + 2))
     size = 2.0 * half / ncell
     cx = np.empty(n, np.int64)
     cy = np.empty(n, np.int64)

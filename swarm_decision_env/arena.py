@@ -8,9 +8,8 @@ and five beacons behind the wall of each zone. Every length here scales with
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -107,8 +106,15 @@ class Floor:
         if self._config.floor != "tiles":
             return
         n = self._n_tiles
-        ys = (np.arange(n) + 0.5) * self._config.tile_size - self._arena.half
-        zone = self._arena.zone_of(np.stack([np.zeros(n), ys], axis=1))
+        size = self._config.tile_size
+        bottom = np.arange(n) * size - self._arena.half
+        edge = self._arena.zone_edge
+        # A row takes the fill ratio of the zone it reaches into; a row that
+        # straddles a zone edge reads grey on its nest side (see ``read``).
+        eps = 1e-9 * size
+        zone = np.full(n, ZONE_NEST, np.int8)
+        zone[bottom + size > edge + eps] = ZONE_A
+        zone[bottom < -edge - eps] = ZONE_B
         rho = self._rho[zone][:, None]
         white = rng.random((n, n)) < rho
         self._tiles = np.where(zone[:, None] == ZONE_NEST, GREY, white.astype(np.float64))
@@ -133,7 +139,9 @@ class Floor:
             u = rng.random(flat.shape[0])
             out = _bernoulli_reading(flat, u, self._arena.zone_edge, self._rho)
         else:
-            out = _tile_reading(flat, self._tiles, self._arena.half, self._config.tile_size)
+            out = _tile_reading(
+                flat, self._tiles, self._arena.half, self._arena.zone_edge, self._config.tile_size
+            )
         return out.reshape(points.shape[:-1])
 
 
@@ -154,10 +162,15 @@ def _bernoulli_reading(
 
 
 @njit(cache=True)
-def _tile_reading(points: np.ndarray, tiles: np.ndarray, half: float, size: float) -> np.ndarray:
+def _tile_reading(
+    points: np.ndarray, tiles: np.ndarray, half: float, edge: float, size: float
+) -> np.ndarray:
     n_tiles = tiles.shape[0]
     out = np.empty(points.shape[0], np.float32)
     for i in range(points.shape[0]):
+        if -edge <= points[i, 1] <= edge:  # the nest, also under a straddling tile
+            out[i] = GREY
+            continue
         col = min(max(int(math.floor((points[i, 0] + half) / size)), 0), n_tiles - 1)
         row = min(max(int(math.floor((points[i, 1] + half) / size)), 0), n_tiles - 1)
         out[i] = tiles[row, col]

@@ -261,3 +261,20 @@ def test_beacon_heard(placed_env, where, heard: int) -> None:
     expected[heard] = 1.0
     np.testing.assert_array_equal(beacon[0], expected)
     np.testing.assert_array_equal(beacon[1:], [[1.0, 0.0, 0.0]] * 2)  # nest spectators
+
+
+@pytest.mark.parametrize(
+    "tile_size", [pytest.param(t, id=f"tile{t}") for t in (0.1, 0.25, 0.3, 0.35, 0.7, 1.0)]
+)
+def test_tile_floor_reads_grey_exactly_in_the_nest(tile_size: float) -> None:
+    """Tiles that straddle a zone edge read grey on the nest side, black or white beyond."""
+    from swarm_decision_env import swarm_decision_v0
+
+    env = swarm_decision_v0.parallel_env(n_robots=2, floor="tiles", tile_size=tile_size)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-HALF, HALF, (20_000, 2))
+    readings = env.world.floor.read(points, rng)
+    zone = env.world.arena.zone_of(points)
+    assert np.all(readings[zone == ZONE_NEST] == GREY)
+    assert set(np.unique(readings[zone != ZONE_NEST])) <= {0.0, 1.0}

@@ -6,8 +6,11 @@ median over seeds of the *censored* convergence time: a run that did not
 converge counts as the time limit (``max_cycles / 10`` s), which keeps the
 median honest while fewer than half of the runs fail.
 
-The findings come from the Results section (inferences (1)-(4)) and the
-caption of its Fig. 3.
+Strategies are compared at matched (N, R): each N of one strategy with the
+nearest N of the other (the paper's Division of Labor sizes match the others'
+by nest density); a comparison holds when it goes the paper's way in more
+than half of the matched pairs. The findings come from the Results section
+(inferences (1)-(4)) and the caption of its Fig. 3.
 """
 
 from __future__ import annotations
@@ -70,6 +73,37 @@ def _fmt(x: float) -> str:
     return "n/a" if not np.isfinite(x) else f"{x:.4g}"
 
 
+def paired(df: pd.DataFrame, a: str, b: str, col: str) -> pd.DataFrame:
+    """Pair each (N, R) of ``a`` with ``b``'s nearest N (log scale) at the same R.
+
+    The paper's two N lists match by nest density (2-3, 4-6, ..., 150-150),
+    so Division of Labor is compared with the others at the nearest size.
+
+    Returns:
+        Columns ``comm_range``, ``n_a``, ``n_b``, ``a`` and ``b`` (medians of ``col``).
+    """
+    ma = df[df["label"] == a].groupby(["comm_range", "n_robots"])[col].median()
+    mb = df[df["label"] == b].groupby(["comm_range", "n_robots"])[col].median()
+    rows = []
+    for (r, n), va in ma.items():
+        if r not in mb.index.get_level_values(0):
+            continue
+        nb = mb.loc[r]
+        n_b = int(nb.index[np.argmin(np.abs(np.log(nb.index.to_numpy(float)) - np.log(n)))])
+        rows.append({"comm_range": r, "n_a": int(n), "n_b": n_b, "a": va, "b": nb.loc[n_b]})
+    return pd.DataFrame(rows, columns=["comm_range", "n_a", "n_b", "a", "b"])
+
+
+def _share(pairs: pd.DataFrame, lower: bool) -> tuple[int, int]:
+    """How many pairs have ``a`` below (``lower``) or above ``b``, out of how many."""
+    hit = pairs["a"] < pairs["b"] if lower else pairs["a"] > pairs["b"]
+    return int(hit.sum()), len(pairs)
+
+
+def _majority(counts: list[tuple[int, int]]) -> bool:
+    return all(m > 0 and 2 * k > m for k, m in counts)
+
+
 def _faster_than_hb(df: pd.DataFrame) -> tuple[str, str]:
     if not _have(df, HB, STIG, DOL):
         return NO_DATA, "needs honey_bee, stigmergy and division_of_labor runs"
@@ -80,9 +114,13 @@ def _faster_than_hb(df: pd.DataFrame) -> tuple[str, str]:
     rows = [f"R = {r} m: " + ", ".join(f"{c} {_fmt(per_r.loc[r, c])} s"
                                        for c in (HB, STIG, DOL) if c in per_r.columns)
             for r in per_r.index]
-    ev = (f"median time over all N and R: honey_bee {_fmt(hb)} s, stigmergy {_fmt(st)} s, "
-          f"division_of_labor {_fmt(dl)} s; " + "; ".join(rows))
-    return (HOLDS if st < hb and dl < hb else FAILS), ev
+    k_st = _share(paired(df, STIG, HB, "time_s"), lower=True)
+    k_dl = _share(paired(df, DOL, HB, "time_s"), lower=True)
+    ev = (f"faster than honey_bee at {k_st[0]}/{k_st[1]} matched (N, R) for stigmergy and "
+          f"{k_dl[0]}/{k_dl[1]} for division_of_labor; median time over all N and R: "
+          f"honey_bee {_fmt(hb)} s, stigmergy {_fmt(st)} s, division_of_labor {_fmt(dl)} s; "
+          + "; ".join(rows))
+    return (HOLDS if _majority([k_st, k_dl]) else FAILS), ev
 
 
 def _hb_fails_dense_short(df: pd.DataFrame) -> tuple[str, str]:
@@ -121,25 +159,31 @@ def _dol_lowest(df: pd.DataFrame) -> tuple[str, str]:
         return NO_DATA, _CENSORED
     t = {s: _median(df, s, "time_s") for s in (HB, STIG, DOL)}
     a = {s: _median(df, s, "collision_time_per_robot_s") for s in (HB, STIG, DOL)}
-    ev = ("median time: " + ", ".join(f"{s} {_fmt(v)} s" for s, v in t.items())
+    counts = {
+        (col, other): _share(paired(df, DOL, other, col), lower=True)
+        for col in ("time_s", "collision_time_per_robot_s")
+        for other in (HB, STIG)
+    }
+    shares = ", ".join(f"{'time' if col == 'time_s' else 'avoidance'} below {other} at "
+                       f"{k}/{m}" for (col, other), (k, m) in counts.items())
+    ev = (f"division_of_labor at matched (N, R): {shares}; median time: "
+          + ", ".join(f"{s} {_fmt(v)} s" for s, v in t.items())
           + "; median avoidance per robot: " + ", ".join(f"{s} {_fmt(v)} s" for s, v in a.items()))
-    lowest = t[DOL] <= min(t.values()) and a[DOL] <= min(a.values())
-    return (HOLDS if lowest else FAILS), ev
+    return (HOLDS if _majority(list(counts.values())) else FAILS), ev
 
 
 def _dol_more_conflicts(df: pd.DataFrame) -> tuple[str, str]:
     if not _have(df, STIG, DOL):
         return NO_DATA, "needs stigmergy and division_of_labor runs"
     st, dl = _median(df, STIG, "conflicts_per_robot"), _median(df, DOL, "conflicts_per_robot")
-    common = sorted(set(df.loc[df["label"] == STIG, "n_robots"])
-                    & set(df.loc[df["label"] == DOL, "n_robots"]))
-    m = df[df["n_robots"].isin(common)].groupby(["n_robots", "label"])["conflicts_per_robot"]
-    med = m.median().unstack()
-    same = "; ".join(f"N={n}: stigmergy {_fmt(med.loc[n, STIG])}, division_of_labor "
-                     f"{_fmt(med.loc[n, DOL])}" for n in common)
-    ev = (f"median conflicts per robot: stigmergy {_fmt(st)}, division_of_labor {_fmt(dl)}"
-          + (f"; at the shared N: {same}" if common else ""))
-    return (HOLDS if dl > st else FAILS), ev
+    pairs = paired(df, DOL, STIG, "conflicts_per_robot")
+    k = _share(pairs, lower=False)
+    detail = "; ".join(f"N={int(p.n_a)}/{int(p.n_b)} R={p.comm_range}: {_fmt(p.a)} vs {_fmt(p.b)}"
+                       for p in pairs.itertuples())
+    ev = (f"division_of_labor above stigmergy at {k[0]}/{k[1]} matched (N, R); median "
+          f"conflicts per robot over all: stigmergy {_fmt(st)}, division_of_labor {_fmt(dl)}; "
+          f"division_of_labor vs stigmergy: {detail}")
+    return (HOLDS if _majority([k]) else FAILS), ev
 
 
 def _u_shape(df: pd.DataFrame) -> tuple[str, str]:

@@ -31,13 +31,19 @@ class LearnedPolicy(SwarmPolicy):
         path: The model file (``model.zip``, or a checkpoint in the run folder).
         config: The run's config file (default: ``config.toml`` beside the
             model, or in its parent folder for checkpoints).
-        deterministic: Take the most likely action (else sample, seeded).
+        deterministic: Take the most likely action instead of sampling. Off by
+            default: every robot runs the same network on the same features at
+            the start (all in the nest, nothing sampled yet), so the argmax
+            makes them all act alike, and with the opinion head that means all
+            declaring the same zone on the first tick (see docs/training.md,
+            pitfalls). Sampling, seeded by the episode seed, breaks the
+            symmetry as it did in training.
     """
 
     name = "learned"
 
     def __init__(
-        self, path: str | Path, config: str | Path | None = None, deterministic: bool = True
+        self, path: str | Path, config: str | Path | None = None, deterministic: bool = False
     ) -> None:
         super().__init__()
         import torch

@@ -10,14 +10,18 @@ min-max range when fewer than 4 seeds are run). Non-converged runs count at
 the episode limit for convergence time and are listed.
 
 Usage: ``python benchmarks/substep_fidelity.py [--seeds 5] [--sizes 20 150]
-[--substeps 1 2 10] [--max-cycles 12000] [--workers 2]``
+[--substeps 1 2 10] [--max-cycles 12000] [--workers 2] [--save rows.json]
+[--load earlier.json ...]`` (``--load`` adds rows of earlier runs, e.g. the
+10-substep reference, so that new substep counts need not rerun it).
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
+import json
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 from swarm_decision_env.baselines import run_episode
@@ -51,6 +55,10 @@ def main() -> None:
     parser.add_argument("--substeps", type=int, nargs="+", default=[1, 2, 10])
     parser.add_argument("--max-cycles", type=int, default=12_000)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--save", help="write every episode's row to this JSON file")
+    parser.add_argument(
+        "--load", nargs="*", default=[], help="rows of earlier runs to add (JSON from --save)"
+    )
     args = parser.parse_args()
     jobs = [
         (s, n, k, seed, args.max_cycles)
@@ -60,7 +68,12 @@ def main() -> None:
     ]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(_job, jobs))
-    reference = max(args.substeps)
+    if args.save:
+        Path(args.save).write_text(json.dumps(rows))
+    for path in args.load:
+        rows += json.loads(Path(path).read_text())
+    substeps = sorted({int(r["substeps"]) for r in rows})
+    reference = max(substeps)
     for strategy, n in itertools.product(STRATEGIES, sorted({r["n"] for r in rows})):
         group = [r for r in rows if r["strategy"] == strategy and r["n"] == n]
         if not group:
@@ -72,7 +85,7 @@ def main() -> None:
               f"{'in 10-substep spread':>21}"
               f" {'ticks/s':>8} {'not converged':>13}")  # fmt: skip
         ref = [r for r in group if r["substeps"] == reference]
-        for k in args.substeps:
+        for k in substeps:
             sel = [r for r in group if r["substeps"] == k]
             rate = float(np.median([r["ticks_per_s"] for r in sel]))
             failed = sum(not r["converged"] for r in sel)

@@ -3,6 +3,11 @@
 Usage::
 
     nice -n 10 python benchmarks/sweep_throughput.py [--workers 2] [--out DIR] [--maps]
+    python benchmarks/sweep_throughput.py --estimate-from RESULTS [--workers 2]
+
+The second form runs nothing: it fits the cost model on an existing results
+folder (e.g. a sweep over the paper's N lists with a shorter limit) and
+prints the paper estimate.
 
 Runs the quick preset on a local process pool (2 workers by default) into a
 fresh folder (or ``--out``, resuming), then prints episodes per hour and
@@ -61,7 +66,16 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=None, help="results folder (default: a temporary one)")
     ap.add_argument("--maps", action="store_true", help="record congestion maps too")
+    ap.add_argument("--estimate-from", default=None,
+                    help="fit the estimate on this results folder instead of running quick")
     args = ap.parse_args()
+    if args.estimate_from:
+        df = ResultsDir(args.estimate_from).read()
+        df = df[df["error"].isna()]
+        hours, rticks = estimate_paper(df, args.workers)
+        print(f"paper preset estimate from {len(df)} episodes of {args.estimate_from}: "
+              f"{hours:.1f} h on {args.workers} workers ({rticks:.3g} robot-ticks)")
+        return
     spec = preset("quick").with_maps(args.maps)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(args.out) if args.out else Path(tmp) / "quick"

@@ -203,6 +203,13 @@ def run_sweep(
     """
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; choose one of {list(BACKENDS)}")
+    if backend == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError as exc:
+            raise ValueError(
+                "the ray backend needs ray: pip install 'swarm-decision-env[distributed]'"
+            ) from exc
     tasks = spec.validate()
     results = ResultsDir(out, create=True)
     workers = workers or os.cpu_count() or 1

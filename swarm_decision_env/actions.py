@@ -191,8 +191,24 @@ class SwarmAction:
         return cls(*columns)
 
     def to_dicts(self, agents: Sequence[str]) -> dict[str, dict[str, Any]]:
-        """Split into per-robot action dicts (the inverse of :meth:`from_dicts`)."""
-        cols = [getattr(self, key) for key in ACTION_KEYS]
+        """Split into per-robot action dicts (the inverse of :meth:`from_dicts`).
+
+        Each robot's dict is a member of the action space: ``belief`` keeps its
+        shape (1,), the discrete fields are integers.
+        """
+        n = len(agents)
+        cols = [
+            np.asarray(getattr(self, key), dtype=dtype).reshape(shape)
+            for key, dtype, shape in (
+                ("move", np.float32, (n, 2)),
+                ("broadcast", np.int64, (n,)),
+                ("belief", np.float32, (n, 1)),
+                ("put", np.int8, (n, -1)),
+                ("put_value", np.float32, (n, -1)),
+                ("get", np.int8, (n, -1)),
+                ("opinion", np.int64, (n,)),
+            )
+        ]
         return {
             agent: dict(zip(ACTION_KEYS, values, strict=True))
             for agent, values in zip(agents, zip(*cols, strict=True), strict=True)

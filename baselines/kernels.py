@@ -62,9 +62,9 @@ S_COLUMNS = 8
  P_AVOID_LENGTH, P_AVOID_ANGLE, P_MODE, P_READ_EVERY, P_FIRST_PUT_ZERO,
  P_COS_MAX_ANGLE, P_SIN_MAX_ANGLE) = range(18)  # fmt: skip
 P_COUNT = 18
-# Action columns of the (N, 4 + 3 K + 1) float64 output: move x, move y, broadcast
-# tag, belief, then put[K], put_value[K], get[K], opinion.
-A_MOVE_X, A_MOVE_Y, A_BROADCAST, A_BELIEF, A_PUT = range(5)
+# Columns of the (N, 3 + K) float64 action output: move x, move y, belief, then
+# put_value[K]; broadcast tags, put / get masks and opinions have arrays of their own.
+A_MOVE_X, A_MOVE_Y, A_BELIEF, A_VALUE = range(4)
 
 # Observation field offsets passed to the kernels, in this order.
 FIELD_ORDER = ("proximity", "light", "ground", "beacon", "radio_count", "radio_mean",
@@ -126,9 +126,10 @@ def _avoiding(
 @njit(cache=True, inline="always")
 def _drive(
     obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, to_zone: bool, zone: int,
-    here: int, mem: np.ndarray, imem: np.ndarray, out: np.ndarray,
+    here: int, mem: np.ndarray, imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
 ) -> None:  # fmt: skip
     flag, ox, oy = _avoiding(obs, i, off, par)
+    avoid_now[i] = flag
     if flag:
         imem[i, I_AVOID] += 1
         norm = math.hypot(ox, oy)
@@ -176,15 +177,22 @@ def _sample(obs: np.ndarray, i: int, off: np.ndarray, imem: np.ndarray, mem: np.
 
 
 @njit(cache=True, inline="always")
-def _clear_row(out: np.ndarray, i: int) -> None:
+def _clear_row(
+    out: np.ndarray, bc: np.ndarray, put: np.ndarray, get: np.ndarray, i: int
+) -> None:  # fmt: skip
     for c in range(out.shape[1]):
         out[i, c] = 0.0
+    bc[i] = 0
+    for k in range(put.shape[1]):
+        put[i, k] = False
+        get[i, k] = False
 
 
 @njit(cache=True)
 def travel_cycle_step(
     obs: np.ndarray, off: np.ndarray, par: np.ndarray, keys: int,
-    imem: np.ndarray, mem: np.ndarray, out: np.ndarray,
+    imem: np.ndarray, mem: np.ndarray, out: np.ndarray, bc: np.ndarray, put: np.ndarray,
+    get: np.ndarray, opinion: np.ndarray, avoid_now: np.ndarray,
 ) -> None:  # fmt: skip
     """Advance the go / sample / return / wait cycle of every robot by one tick.
 
@@ -193,21 +201,20 @@ def travel_cycle_step(
     listen_fraction, deciding on the mean beliefs heard) or Stigmergy
     (W_T = wait_fixed, put x + weight (belief - x) at ``update_tick``, follow
     the larger aggregate). ``imem`` / ``mem`` are the robots' memories (one
-    row each), ``out`` receives one action row per robot.
+    row each); the action rows go to ``out`` (move, belief, put values),
+    ``bc``, ``put``, ``get``, ``opinion``, and ``avoid_now`` gets the tick's
+    avoidance flags.
     """
     n = obs.shape[0]
     honey_bee = int(par[P_MODE]) == MODE_HONEY_BEE
     samples = int(par[P_SAMPLES])
     wait_fixed = int(par[P_WAIT_FIXED])
     update_tick = int(par[P_UPDATE_TICK])
-    put0 = A_PUT
-    value0 = A_PUT + keys
-    get0 = A_PUT + 2 * keys
-    opinion_col = A_PUT + 3 * keys
+    value0 = A_VALUE
     for i in range(n):
         here = _heard_zone(obs, i, off)
         _update_light(obs, i, off, mem)
-        _clear_row(out, i)
+        _clear_row(out, bc, put, get, i)
         z = imem[i, I_ZONE]
         if imem[i, I_STATE] == GO_TO_ZONE and here == z:
             imem[i, I_STATE] = SAMPLE
@@ -243,7 +250,7 @@ def travel_cycle_step(
                         mem[i, S_COUNT_A + tag] += heard
                         mem[i, S_SUM_A + tag] += heard * float(obs[i, off[O_RMEAN] + tag])
                 if not finished:
-                    out[i, A_BROADCAST] = z
+                    bc[i] = z
                     out[i, A_BELIEF] = belief
                 else:
                     own_a = 1.0 if z == ZONE_A else 0.0
@@ -260,12 +267,12 @@ def travel_cycle_step(
                 if not finished and t == update_tick and z != NEST:
                     key = KEY_A if z == ZONE_A else KEY_B
                     x = _aggregate(obs, i, off, key)
-                    out[i, get0 + key] = 1.0
-                    out[i, put0 + key] = 1.0
+                    get[i, key] = True
+                    put[i, key] = True
                     out[i, value0 + key] = x + par[P_WEIGHT] * (belief - x)
                 if finished:
-                    out[i, get0 + KEY_A] = 1.0
-                    out[i, get0 + KEY_B] = 1.0
+                    get[i, KEY_A] = True
+                    get[i, KEY_B] = True
                     agg_a = _aggregate(obs, i, off, KEY_A)
                     agg_b = _aggregate(obs, i, off, KEY_B)
                     if par[P_TIE_NO_GROUP] > 0.0:
@@ -285,28 +292,26 @@ def travel_cycle_step(
                 imem[i, I_TIMER] += 1
         state = imem[i, I_STATE]
         to_zone = state == GO_TO_ZONE or state == SAMPLE
-        _drive(obs, i, off, par, to_zone, imem[i, I_ZONE], here, mem, imem, out)
-        out[i, opinion_col] = imem[i, I_ZONE]
+        _drive(obs, i, off, par, to_zone, imem[i, I_ZONE], here, mem, imem, out, avoid_now)
+        opinion[i] = imem[i, I_ZONE]
 
 
 @njit(cache=True)
 def division_of_labor_step(
     obs: np.ndarray, off: np.ndarray, par: np.ndarray, keys: int,
-    imem: np.ndarray, mem: np.ndarray, out: np.ndarray,
+    imem: np.ndarray, mem: np.ndarray, out: np.ndarray, bc: np.ndarray, put: np.ndarray,
+    get: np.ndarray, opinion: np.ndarray, avoid_now: np.ndarray,
 ) -> None:  # fmt: skip
     """Advance every sampler and networker of Division of Labor by one tick."""
     n = obs.shape[0]
     samples = int(par[P_SAMPLES])
     read_every = int(par[P_READ_EVERY])
     first_put_zero = par[P_FIRST_PUT_ZERO] > 0.0
-    put0 = A_PUT
-    value0 = A_PUT + keys
-    get0 = A_PUT + 2 * keys
-    opinion_col = A_PUT + 3 * keys
+    value0 = A_VALUE
     for i in range(n):
         here = _heard_zone(obs, i, off)
         _update_light(obs, i, off, mem)
-        _clear_row(out, i)
+        _clear_row(out, bc, put, get, i)
         z = imem[i, I_ZONE]
         agg_a = _aggregate(obs, i, off, KEY_A)
         agg_b = _aggregate(obs, i, off, KEY_B)
@@ -325,7 +330,7 @@ def division_of_labor_step(
                 value = x + par[P_WEIGHT] * (belief - x)
                 if first_put_zero and imem[i, I_PUTS] == 0:
                     value = 0.0
-                out[i, put0 + key] = 1.0
+                put[i, key] = True
                 out[i, value0 + key] = value
                 imem[i, I_PUTS] += 1
                 if key == KEY_A:  # the own replica holds the new value after the put
@@ -336,13 +341,13 @@ def division_of_labor_step(
         if imem[i, I_STATE] == NETWORK and imem[i, I_TICKS] % read_every == 0:
             reading = True
         if reading:
-            out[i, get0 + KEY_A] = 1.0
-            out[i, get0 + KEY_B] = 1.0
+            get[i, KEY_A] = True
+            get[i, KEY_B] = True
             if agg_a > agg_b:
                 imem[i, I_HELD] = ZONE_A
             elif agg_b > agg_a:
                 imem[i, I_HELD] = ZONE_B
         imem[i, I_TICKS] += 1
         to_zone = imem[i, I_STATE] != NETWORK
-        _drive(obs, i, off, par, to_zone, z, here, mem, imem, out)
-        out[i, opinion_col] = imem[i, I_HELD]
+        _drive(obs, i, off, par, to_zone, z, here, mem, imem, out, avoid_now)
+        opinion[i] = imem[i, I_HELD]

@@ -171,20 +171,22 @@ class ZoneCyclePolicy(SwarmPolicy):
                 f"observations have shape {obs.shape}, expected {(n, self.layout.size)} "
                 "(one row per robot, in agent order)"
             )
-        before = self.avoid_ticks.copy()
-        out = np.empty((n, K.A_PUT + 3 * keys + 1), np.float64)
-        kernel(obs, self._offsets, self._params, keys, self._imem, self._mem, out)
-        self.last_avoiding = self.avoid_ticks > before
-        put = K.A_PUT
-        return SwarmAction(
+        out = np.empty((n, K.A_VALUE + keys), np.float64)
+        action = SwarmAction(
             move=out[:, K.A_MOVE_X : K.A_MOVE_Y + 1],
-            broadcast=out[:, K.A_BROADCAST].astype(np.int64),
+            broadcast=np.empty(n, np.int64),
             belief=out[:, K.A_BELIEF],
-            put=out[:, put : put + keys] > 0.5,
-            put_value=out[:, put + keys : put + 2 * keys],
-            get=out[:, put + 2 * keys : put + 3 * keys] > 0.5,
-            opinion=out[:, -1].astype(np.int64),
+            put=np.empty((n, keys), np.bool_),
+            put_value=out[:, K.A_VALUE : K.A_VALUE + keys],
+            get=np.empty((n, keys), np.bool_),
+            opinion=np.empty(n, np.int64),
         )
+        self.last_avoiding = np.empty(n, np.bool_)
+        kernel(
+            obs, self._offsets, self._params, keys, self._imem, self._mem, out,
+            action.broadcast, action.put, action.get, action.opinion, self.last_avoiding,
+        )  # fmt: skip
+        return action
 
 
 def check_int(name: str, value: object, low: int) -> None:

@@ -23,6 +23,8 @@ import pandas as pd
 
 HB, STIG, DOL = "honey_bee", "stigmergy", "division_of_labor"
 HOLDS, FAILS, NO_DATA = "holds", "does not hold", "not enough data"
+# (N, R) where every Honey Bee run of the paper failed to converge (Fig. 3 caption).
+PAPER_FAILED = {(120, 0.4), (150, 0.4), (150, 0.8)}
 
 
 @dataclass
@@ -125,16 +127,18 @@ def _faster_than_hb(df: pd.DataFrame) -> tuple[str, str]:
 
 def _hb_fails_dense_short(df: pd.DataFrame) -> tuple[str, str]:
     hb = df[df["label"] == HB]
-    dense = hb[(hb["n_robots"] >= 120) & (hb["comm_range"] <= 0.8)]
+    cell = list(zip(hb["n_robots"], np.round(hb["comm_range"].astype(float), 3), strict=True))
+    dense = hb[[c in PAPER_FAILED for c in cell]]
     rest = hb[hb["n_robots"] <= 60]
     if dense.empty or rest.empty:
-        return NO_DATA, "needs honey_bee runs at N >= 120 with R <= 0.8 and at N <= 60"
+        return NO_DATA, ("needs honey_bee runs in a cell where all of the paper's failed "
+                         f"(N, R) in {sorted(PAPER_FAILED)} and at N <= 60")
     fail_dense = 1.0 - dense["converged"].mean()
     fail_rest = 1.0 - rest["converged"].mean()
     cells = dense.groupby(["n_robots", "comm_range"])["converged"].agg(["size", "sum"])
     detail = ", ".join(f"N={n} R={r}: {int(c['size'] - c['sum'])}/{int(c['size'])} failed"
                        for (n, r), c in cells.iterrows())
-    ev = (f"non-convergence at N >= 120, R <= 0.8: {fail_dense:.0%} ({detail}); "
+    ev = (f"non-convergence where all of the paper's runs failed: {fail_dense:.0%} ({detail}); "
           f"at N <= 60: {fail_rest:.0%}")
     return (HOLDS if fail_dense >= 0.5 and fail_dense > fail_rest else FAILS), ev
 
@@ -230,7 +234,8 @@ FINDINGS: list[tuple[str, str, str, Callable[[pd.DataFrame], tuple[str, str]]]] 
      "inference (1), Fig. 3", _faster_than_hb),
     ("honey_bee_dense_short_range",
      "Honey Bee fails to converge at high density and short range",
-     "Fig. 3 caption (N=120, R=0.4; N=150, R in {0.4, 0.8})", _hb_fails_dense_short),
+     "Fig. 3 caption: all runs failed at N=120, R=0.4 and N=150, R in {0.4, 0.8}",
+     _hb_fails_dense_short),
     ("versioned_always_converge",
      "Every Stigmergy and Division of Labor run converges to the better zone",
      "Fig. 3 caption", _versioned_always_converge),

@@ -231,25 +231,23 @@ def test_the_policy_only_ever_receives_observations(strategy: str) -> None:
 
 
 @pytest.mark.parametrize("strategy", STRATEGIES)
-def test_predict_on_pettingzoo_dicts_matches_the_array_path(strategy: str) -> None:
+def test_predict_on_pettingzoo_dicts_matches_act_on_arrays(strategy: str) -> None:
     env = swarm_decision_v0.parallel_env(n_robots=9, comm_range=0.8)
     observations, _ = env.reset(seed=5)
-    policy = make(strategy)
-    policy.reset(env.possible_agents, env.unwrapped.layout, seed=5)
-    positions = []
-    for _ in range(150):
-        actions, _ = policy.predict(observations)
-        observations, _, _, _, infos = env.step(actions)
+    agents = env.possible_agents
+    on_dicts, on_arrays = make(strategy), make(strategy)
+    for p in (on_dicts, on_arrays):
+        p.reset(agents, env.unwrapped.layout, seed=5)
+    for _ in range(300):
+        actions, _ = on_dicts.predict(observations)
+        expected = on_arrays.act(np.stack([observations[a] for a in agents]))
+        for name in ACTION_FIELDS:
+            got = np.stack([np.asarray(actions[a][name]).reshape(-1) for a in agents])
+            want = np.asarray(getattr(expected, name), np.float64).reshape(len(agents), -1)
+            np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-7, err_msg=name)
+        observations, _, _, _, _ = env.step(actions)
         if not env.agents:
             break
-        positions.append(np.array([infos[a]["position"] for a in env.possible_agents]))
-    fast = SwarmDecisionEnv(n_robots=9, comm_range=0.8)
-    step = fast.reset_batch(seed=5)
-    policy = make(strategy)
-    policy.reset(fast.possible_agents, fast.layout, seed=5)
-    for expected in positions:
-        step = fast.step_batch(policy.act(step.observations))
-        np.testing.assert_allclose(step.position, expected)
 
 
 # --------------------------------------------------------------- avoidance counter

@@ -107,8 +107,9 @@ class EnvConfig:
         packet_loss: Probability that one packet from a sender to one receiver is
             lost, in [0, 1).
         max_cycles: Episode length limit in ticks (10 ticks per second), >= 1.
-        physics_substeps: Chipmunk substeps per tick, in [1, 100]; 10 reproduces
-            ARGoS exactly, the default is the measured cheaper equivalent.
+        physics_substeps: Chipmunk substeps per tick, in [1, 100]. The default 10
+            is ARGoS's; fewer are cheaper but shift the study's metrics at high
+            density (docs/physics_fidelity.md), so lower it only knowingly.
         max_speed: Wheel speed limit in m/s, in (0, 2].
         arena_size: Side of the square arena in metres, in [2, 100]; the zones,
             beacons and light scale with it (4 m in the study).
@@ -143,7 +144,7 @@ class EnvConfig:
     packet_bytes: int = 75
     packet_loss: float = 0.0
     max_cycles: int = 60_000
-    physics_substeps: int = 2
+    physics_substeps: int = 10
     max_speed: float = 0.5
     arena_size: float = 4.0
     stigmergy_keys: int = 2

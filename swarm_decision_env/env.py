@@ -126,7 +126,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
     e.g. ``n_robots`` (int, 20), ``comm_range`` (float, 0.8), ``rho_a``
     (0.9), ``rho_b`` (0.1), ``floor`` ("bernoulli"), ``tile_size`` (0.1),
     ``placement`` ("uniform"), ``packet_bytes`` (75), ``packet_loss`` (0.0),
-    ``max_cycles`` (60 000), ``physics_substeps`` (2), ``render_mode`` (None).
+    ``max_cycles`` (60 000), ``physics_substeps`` (10), ``render_mode`` (None).
     An unknown keyword is a ``TypeError``, a bad value a ``ValueError`` naming it.
 
     ## Version History

@@ -2,8 +2,8 @@
 
 Chipmunk resolves contacts once per substep, so two robots closing at full
 speed can sink into each other by up to the distance they close in one
-substep, 2 * max_speed * (0.1 s / substeps): 0.05 m at the default 2
-substeps, 0.01 m at the 10 substeps of ARGoS. Those are the tolerances
+substep, 2 * max_speed * (0.1 s / substeps): 0.05 m at 2 substeps, 0.01 m
+at the default 10 substeps of ARGoS. Those are the tolerances
 stated here, for overlap between robots and for penetration of a wall.
 
 The drive: every robot at full speed, its goal direction redrawn at random
@@ -96,10 +96,12 @@ def _tolerance(env) -> float:
 
 
 def test_full_episode_stays_in_the_arena_without_overlap() -> None:
-    env = swarm_decision_v0.parallel_env(n_robots=N)
+    # 2 substeps: the cheapest setting anyone would use over a whole episode, with
+    # the deepest overlaps (the default 10 substeps is checked below, under 1 cm).
+    env = swarm_decision_v0.parallel_env(n_robots=N, physics_substeps=2)
     assert env.config.max_cycles == TICKS
     tolerance = _tolerance(env)
-    assert tolerance == pytest.approx(0.05)  # the default 2 substeps
+    assert tolerance == pytest.approx(0.05)
     overlap, tick, wall, last = _drive(env, TICKS, period=3000)
     assert last.truncated  # the whole default episode ran
     assert wall <= tolerance, f"a robot sank {wall:.4f} m into a wall"
@@ -107,7 +109,8 @@ def test_full_episode_stays_in_the_arena_without_overlap() -> None:
 
 
 def test_argos_substeps_keep_overlap_under_a_centimetre() -> None:
-    env = swarm_decision_v0.parallel_env(n_robots=N, physics_substeps=10)
+    env = swarm_decision_v0.parallel_env(n_robots=N)  # the default: ARGoS's 10 substeps
+    assert env.config.physics_substeps == 10
     assert _tolerance(env) == pytest.approx(0.01)
     overlap, tick, wall, _ = _drive(env, 2000, period=2000)
     assert wall <= 0.01, f"a robot sank {wall:.4f} m into a wall"

@@ -6,7 +6,7 @@ through :func:`~swarm_decision_env.baselines.run_episode` on seeds
 0..S-1 of the raw env with its default limit (6 000 s unless ``--max-cycles``),
 writes one JSON line per episode and prints a markdown table: correct
 consensus within the limit, convergence time, collision-avoidance time per
-robot and stigmergy conflicts per robot.
+robot, stigmergy conflicts per robot and radio bytes sent per robot.
 """
 
 from __future__ import annotations
@@ -77,8 +77,8 @@ def table(rows: Sequence[Mapping[str, Any]]) -> str:
     labels = list(dict.fromkeys(r["label"] for r in rows))
     lines = [
         "| policy | correct consensus | wrong consensus | convergence time (s), correct runs | "
-        "avoidance time per robot (s) | conflicts per robot | episodes |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "avoidance time per robot (s) | conflicts per robot | radio bytes per robot | episodes |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for label in labels:
         rs = [r for r in rows if r["label"] == label]
@@ -88,6 +88,7 @@ def table(rows: Sequence[Mapping[str, Any]]) -> str:
             f"| {label} | {len(correct)}/{len(rs)} | {wrong}/{len(rs)} | "
             f"{_mean_std([r['convergence_time_s'] for r in correct])} | "
             f"{_mean_std([r['collision_time_per_robot_s'] for r in rs])} | "
-            f"{_mean_std([r['conflicts_per_robot'] for r in rs])} | {len(rs)} |"
+            f"{_mean_std([r['conflicts_per_robot'] for r in rs])} | "
+            f"{_mean_std([r['bytes_per_robot'] for r in rs])} | {len(rs)} |"
         )
     return "\n".join(lines)

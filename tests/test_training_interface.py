@@ -204,3 +204,14 @@ def test_config_round_trips_and_overrides(tmp_path):
     with pytest.raises(TypeError, match="unknown keyword"):
         TrainConfig().with_overrides(["env.n_robot=3"])
     assert TrainConfig().with_overrides(["wrapper.rho_pairs=[]"]).env_kwargs()["rho_pairs"] is None
+
+
+def test_baselines_import_does_not_import_torch():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, swarm_decision_env.baselines as b; "
+        "assert 'learned' in b.names(); assert 'torch' not in sys.modules, 'torch imported'"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)

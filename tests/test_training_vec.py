@@ -23,6 +23,7 @@ from swarm_decision_env.training.vec import make_vec_env  # noqa: E402
 from swarm_decision_env.training.wrappers import LearnableSwarmEnv  # noqa: E402
 
 from swarm_decision_env.cli import build_parser  # noqa: E402
+from swarm_decision_env.config import EnvConfig  # noqa: E402
 
 torch.set_num_threads(1)
 SMALL = {"n_robots": 3, "max_cycles": 60, "decision_period": 5}
@@ -117,7 +118,9 @@ def test_train_save_reload_and_run_episode(tmp_path):
     assert path.exists() and (path.parent / CONFIG_FILE).exists()
     assert list((path.parent / "checkpoints").glob("model_*_steps.zip"))
     assert list((path.parent / "tb").rglob("events.out.tfevents.*"))
-    assert TrainConfig.load(path.parent / CONFIG_FILE) == _config(tmp_path, "a")
+    saved = TrainConfig.load(path.parent / CONFIG_FILE)
+    assert saved == _config(tmp_path, "a").pinned()
+    assert saved.env["physics_substeps"] == EnvConfig().physics_substeps  # defaults pinned
 
     again = train(_config(tmp_path, "b"))
     for w1, w2 in zip(_weights(path), _weights(again), strict=True):

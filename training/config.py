@@ -118,6 +118,20 @@ class TrainConfig:
             wrapper["rho_pairs"] = None
         return {**wrapper, **self.env}
 
+    def pinned(self) -> TrainConfig:
+        """Return a copy whose ``[env]`` lists every env keyword, defaults resolved.
+
+        ``train`` writes this form beside the model, so a later change of an env
+        default (e.g. ``physics_substeps``) cannot change what the file means.
+        Keywords without a TOML form (``None``, a custom ``conflict_handler``
+        function) are left out.
+        """
+        resolved = EnvConfig.from_kwargs(**self.env).as_kwargs()
+        env = {k: v for k, v in resolved.items() if isinstance(v, bool | int | float | str)}
+        data = self.as_dict()
+        data["env"] = env
+        return TrainConfig.from_dict(data)
+
     def as_dict(self) -> dict[str, Any]:
         """The config as nested plain data (what ``config.toml`` holds)."""
         return dataclasses.asdict(self)

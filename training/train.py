@@ -5,7 +5,8 @@
 (:mod:`swarm_decision_env.training.vec`), trains ``stable_baselines3.PPO``
 with one network for all robots, and writes into ``out_dir``:
 
-- ``model.zip``: the final model; ``config.toml``: the exact config of the run;
+- ``model.zip``: the final model; ``config.toml``: the exact config of the run,
+  with every env keyword written out (defaults resolved);
 - ``tb/``: TensorBoard logs (PPO's own, plus ``swarm/correct_rate``,
   ``swarm/converged_rate`` and ``swarm/convergence_time_s`` per rollout);
 - ``checkpoints/``: a model every ``checkpoint_every`` robot-decisions.
@@ -102,6 +103,7 @@ def train(config: TrainConfig, progress: bool = False) -> Path:
     """
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
+    config = config.pinned()  # every env keyword written out, defaults included
     out = Path(config.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     config.save(out / CONFIG_FILE)

@@ -9,9 +9,10 @@ stated here, for overlap between robots and for penetration of a wall.
 The drive: every robot at full speed, its goal direction redrawn at random
 for about a tenth of the robots each tick (seeded); in the last 1,000 ticks
 of every period the whole swarm heads for one corner or wall middle, which
-jams it against the walls and each other. Measured (pymunk 7.4, seed 0),
-deepest overlap / wall penetration: 2 substeps over the full 60,000-tick
-episode 0.047 / 0.025 m; 10 substeps over 2,000 ticks 0.0089 / 0.0049 m.
+jams it against the walls and each other. The full 60,000-tick episode runs
+at the default 10 substeps; 2 substeps are checked over 3,000 ticks. Measured
+(pymunk 7.4, seed 0), deepest overlap / wall penetration: 2 substeps over
+60,000 ticks 0.047 / 0.025 m; 10 substeps over 2,000 ticks 0.0089 / 0.0049 m.
 """
 
 from __future__ import annotations
@@ -96,22 +97,22 @@ def _tolerance(env) -> float:
 
 
 def test_full_episode_stays_in_the_arena_without_overlap() -> None:
-    # 2 substeps: the cheapest setting anyone would use over a whole episode, with
-    # the deepest overlaps (the default 10 substeps is checked below, under 1 cm).
-    env = swarm_decision_v0.parallel_env(n_robots=N, physics_substeps=2)
+    env = swarm_decision_v0.parallel_env(n_robots=N)  # the default: ARGoS's 10 substeps
     assert env.config.max_cycles == TICKS
+    assert env.config.physics_substeps == 10
     tolerance = _tolerance(env)
-    assert tolerance == pytest.approx(0.05)
+    assert tolerance == pytest.approx(0.01)
     overlap, tick, wall, last = _drive(env, TICKS, period=3000)
     assert last.truncated  # the whole default episode ran
     assert wall <= tolerance, f"a robot sank {wall:.4f} m into a wall"
     assert overlap <= tolerance, f"two robots overlapped by {overlap:.4f} m at tick {tick}"
 
 
-def test_argos_substeps_keep_overlap_under_a_centimetre() -> None:
-    env = swarm_decision_v0.parallel_env(n_robots=N)  # the default: ARGoS's 10 substeps
-    assert env.config.physics_substeps == 10
-    assert _tolerance(env) == pytest.approx(0.01)
-    overlap, tick, wall, _ = _drive(env, 2000, period=2000)
-    assert wall <= 0.01, f"a robot sank {wall:.4f} m into a wall"
-    assert overlap <= 0.01, f"two robots overlapped by {overlap:.4f} m at tick {tick}"
+def test_fewer_substeps_overlap_at_most_one_substep_of_closing() -> None:
+    # 2 substeps: the cheapest setting in common use, with the deepest overlaps.
+    env = swarm_decision_v0.parallel_env(n_robots=N, physics_substeps=2)
+    tolerance = _tolerance(env)
+    assert tolerance == pytest.approx(0.05)
+    overlap, tick, wall, _ = _drive(env, 3000, period=3000)
+    assert wall <= tolerance, f"a robot sank {wall:.4f} m into a wall"
+    assert overlap <= tolerance, f"two robots overlapped by {overlap:.4f} m at tick {tick}"

@@ -38,6 +38,11 @@ import tomllib
 
 from swarm_decision_env.config import EnvConfig
 
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10: tomli is the same parser
+    import tomli as tomllib  # type: ignore[no-redef]
+
 PPO_DEFAULTS: dict[str, Any] = {
     "learning_rate": 3e-4,
     "n_steps": 64,

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
 
 STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
@@ -129,7 +130,6 @@ def _check_video_path(path: str) -> str | None:
 def run_command(args: argparse.Namespace) -> int:
     """Run one episode; print its metrics (and record a video if asked)."""
     from swarm_decision_env.baselines.evaluate import run_episode
-
     from swarm_decision_env.env import SwarmDecisionEnv
 
     if args.video is not None:

@@ -35,6 +35,8 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import kernels as K
 from swarm_decision_env.baselines.kernels import GO_TO_ZONE, NETWORK, division_of_labor_step
 from swarm_decision_env.baselines.zone_cycle import (
@@ -45,8 +47,6 @@ from swarm_decision_env.baselines.zone_cycle import (
     check_int,
     check_range,
 )
-
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
 

@@ -14,7 +14,6 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from swarm_decision_env.baselines.policy import SwarmPolicy
-
 from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
 
 

@@ -25,7 +25,6 @@ import math
 from swarm_decision_env.baselines.kernels import MODE_HONEY_BEE
 from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
 from swarm_decision_env.baselines.zone_cycle import check_range
-
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 
 

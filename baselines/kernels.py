@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 from numba import njit
-from swarm_decision_env.baselines.primitives import MIN_LIT_SENSORS
 
+from swarm_decision_env.baselines.primitives import MIN_LIT_SENSORS
 from swarm_decision_env.sensors import SENSOR_ANGLES
 
 _COS = np.cos(SENSOR_ANGLES)

@@ -13,8 +13,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from typing import Any
 
-from swarm_decision_env.baselines.evaluate import EpisodeResult, run_episode
 from tqdm import tqdm
+
+from swarm_decision_env.baselines.evaluate import EpisodeResult, run_episode
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,6 @@ from swarm_decision_env.baselines.zone_cycle import (
     check_int,
     check_range,
 )
-
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 
 

@@ -25,6 +25,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import kernels as K
 from swarm_decision_env.baselines.kernels import (
     GO_TO_ZONE,
@@ -35,8 +37,6 @@ from swarm_decision_env.baselines.kernels import (
     travel_cycle_step,
 )
 from swarm_decision_env.baselines.zone_cycle import ZONE_A, ZONE_B, ZoneCyclePolicy
-
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.observation import ObservationLayout
 
 STATE_NAMES = ("GO_TO_ZONE", "SAMPLE", "RETURN", "WAIT")

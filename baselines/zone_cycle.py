@@ -18,10 +18,10 @@ import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from swarm_decision_env.baselines import kernels as K
-from swarm_decision_env.baselines.policy import SwarmPolicy
 
 from swarm_decision_env.actions import OPINION_A, OPINION_B, SwarmAction
+from swarm_decision_env.baselines import kernels as K
+from swarm_decision_env.baselines.policy import SwarmPolicy
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
 

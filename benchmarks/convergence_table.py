@@ -22,6 +22,7 @@ import time
 from collections import defaultdict
 
 import numpy as np
+
 from swarm_decision_env.baselines import STRATEGIES
 from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
 

@@ -19,9 +19,9 @@ import argparse
 import time
 
 import numpy as np
-from swarm_decision_env.baselines import STRATEGIES, RandomPolicy, make
 
 from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.baselines import STRATEGIES, RandomPolicy, make
 from swarm_decision_env.env import SwarmDecisionEnv
 
 

@@ -24,6 +24,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+
 from swarm_decision_env.baselines import run_episode
 
 STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")

@@ -14,6 +14,9 @@ from typing import Any
 
 import numpy as np
 import pytest
+
+from swarm_decision_env import swarm_decision_v0
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import (
     STRATEGIES,
     DivisionOfLabor,
@@ -24,9 +27,6 @@ from swarm_decision_env.baselines import (
     names,
     run_episode,
 )
-
-from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.env import SwarmDecisionEnv
 from swarm_decision_env.observation import ObservationLayout
 

@@ -7,8 +7,8 @@ import json
 from pathlib import Path
 
 import pytest
-from swarm_decision_env.baselines.commands import division_of_labor_size
 
+from swarm_decision_env.baselines.commands import division_of_labor_size
 from swarm_decision_env.cli import main
 
 

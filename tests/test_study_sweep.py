@@ -12,9 +12,9 @@ from pathlib import Path
 import matplotlib.image as mpimg
 import pandas as pd
 import pytest
+
 from swarm_decision_env.baselines import names, register
 from swarm_decision_env.baselines.policy import RandomPolicy
-
 from swarm_decision_env.study import ResultsDir, commands, preset, run_sweep
 from swarm_decision_env.study.findings import FINDINGS
 from swarm_decision_env.study.report import write_report

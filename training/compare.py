@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from swarm_decision_env.baselines import run_episode
 
 

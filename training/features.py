@@ -36,8 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from gymnasium import spaces
-from swarm_decision_env.baselines.primitives import LightTracker, beacon_zone
 
+from swarm_decision_env.baselines.primitives import LightTracker, beacon_zone
 from swarm_decision_env.metrics import avoiding, obstacle_vector
 from swarm_decision_env.observation import ObservationLayout
 

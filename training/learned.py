@@ -15,13 +15,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines.policy import SwarmPolicy
+from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.training.config import TrainConfig
 from swarm_decision_env.training.modes import Controller
 from swarm_decision_env.training.train import CONFIG_FILE
-
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.observation import ObservationLayout
 
 
 class LearnedPolicy(SwarmPolicy):

@@ -36,11 +36,11 @@ import math
 
 import numpy as np
 from gymnasium import spaces
-from swarm_decision_env.baselines.primitives import avoid, diffusion, limit_turn, phototaxis
-from swarm_decision_env.training.features import FeatureTracker
 
 from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.baselines.primitives import avoid, diffusion, limit_turn, phototaxis
 from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.training.features import FeatureTracker
 
 MODES = ("primitives", "goal")
 PRIMITIVE_NVEC = (3, 3, 3, 3, 2)

@@ -24,9 +24,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from swarm_decision_env.training.config import TrainConfig
 
 from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.training.config import TrainConfig
 
 MODEL_FILE = "model.zip"
 CONFIG_FILE = "config.toml"
@@ -73,6 +73,7 @@ def build_model(config: TrainConfig, tensorboard: str | None = None) -> Any:
     """Build the vectorised env and an untrained PPO model for ``config``."""
     import torch
     from stable_baselines3 import PPO
+
     from swarm_decision_env.training.vec import make_vec_env
 
     torch.set_num_threads(config.torch_threads)

@@ -21,6 +21,7 @@ from typing import Any
 import supersuit as ss
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from supersuit.vector.sb3_vector_wrapper import SB3VecEnvWrapper
+
 from swarm_decision_env.training.wrappers import LearnableSwarmEnv
 
 

@@ -35,12 +35,12 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
-from swarm_decision_env.training.features import FeatureLayout
-from swarm_decision_env.training.modes import Controller, action_space
 
 from swarm_decision_env.actions import OPINION_A, OPINION_B, OPINION_UNDECIDED
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.training.features import FeatureLayout
+from swarm_decision_env.training.modes import Controller, action_space
 
 
 def _check_pairs(rho_pairs: Sequence[Sequence[float]] | None) -> list[tuple[float, float]] | None:

@@ -206,6 +206,19 @@ def test_config_round_trips_and_overrides(tmp_path):
     assert TrainConfig().with_overrides(["wrapper.rho_pairs=[]"]).env_kwargs()["rho_pairs"] is None
 
 
+def test_config_reads_toml_without_tomllib():
+    """Python 3.10 has no tomllib: the config module falls back to tomli."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, tomllib; sys.modules['tomli'] = tomllib; sys.modules['tomllib'] = None; "
+        "from swarm_decision_env.training.config import TrainConfig; "
+        "assert TrainConfig().with_overrides(['seed=2', 'env.n_robots=6']).env['n_robots'] == 6"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
 def test_baselines_import_does_not_import_torch():
     import subprocess
     import sys

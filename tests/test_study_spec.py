@@ -54,6 +54,10 @@ def test_config_hash_resolves_defaults_and_is_stable() -> None:
     assert a != config_hash("random", {}, {"n_robots": 4}, 1)
     assert a != config_hash("random", {"x": 1}, {"n_robots": 4}, 0)
     assert a != config_hash("stigmergy", {}, {"n_robots": 4}, 0)
+    # an int written for a float keyword is the same episode (comm_range = 1 in TOML)
+    assert config_hash("random", {}, {"comm_range": 1}, 0) == config_hash(
+        "random", {}, {"comm_range": 1.0}, 0
+    )
 
 
 def test_toml_round_trip(tmp_path: Path) -> None:

@@ -33,6 +33,7 @@ error names what is wrong.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -130,11 +131,15 @@ def _jsonable(value: Any) -> Any:
     return repr(value)
 
 
+_FLOAT_KEYWORDS = tuple(f.name for f in dataclasses.fields(EnvConfig) if str(f.type) == "float")
+
+
 def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], seed: int) -> str:
     """Return a stable hash of policy, params, the full env keywords and seed.
 
     The env keywords are resolved against the defaults first, so writing a
-    default explicitly gives the same key as leaving it out.
+    default explicitly gives the same key as leaving it out, and an integer
+    given for a float keyword (``comm_range = 1``) counts as that float.
 
     Args:
         policy: Registry name of the policy.
@@ -146,6 +151,10 @@ def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], 
         20 hex digits of a SHA-256 over the canonical JSON.
     """
     full = EnvConfig.from_kwargs(**dict(env)).as_kwargs()
+    for name in _FLOAT_KEYWORDS:
+        value = full[name]
+        if isinstance(value, int) and not isinstance(value, bool):
+            full[name] = float(value)
     blob = json.dumps(
         {"policy": policy, "params": _jsonable(params), "env": _jsonable(full), "seed": seed},
         sort_keys=True,

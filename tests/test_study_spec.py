@@ -109,6 +109,10 @@ BAD = [
     ({"policies": [{"name": "random"}], "imports": ["no_such_module_xyz"]}, "cannot import module"),
     ({"policies": [{"name": "random"}], "colour": 1}, r"unknown top-level field\(s\) \['colour'\]"),
     ({"policies": []}, "at least one"),
+    (
+        {"policies": [{"name": "random"}, {"name": "random", "label": "again"}]},
+        "policies 'random' and 'again' run the same episode",
+    ),
 ]
 
 

@@ -244,7 +244,6 @@ class SweepSpec:
             labels.add(pol.display)
         if len(labels) != len(self.policies):
             raise SpecError("two policy entries share a label; give each a distinct `label`")
-        tasks = []
         for pol in self.policies:
             merged = {**dict(self.env), **dict(pol.env)}
             for point in _axes(merged):
@@ -253,6 +252,16 @@ class SweepSpec:
                 except (TypeError, ValueError) as exc:
                     raise SpecError(f"policy {pol.display!r}, grid point {point}: {exc}") from exc
         tasks = self.tasks()
+        owner: dict[str, str] = {}
+        for t in tasks:
+            first = owner.setdefault(t.key, t.label)
+            if first != t.label:
+                raise SpecError(
+                    f"policies {first!r} and {t.label!r} run the same episode (policy "
+                    f"{t.policy!r}, params {dict(t.params)}, env {dict(t.env)}, seed {t.seed}); "
+                    "its one results row cannot carry both labels: change the params or env "
+                    "of one entry, or drop it"
+                )
         _validate_maps(self.maps)
         return tasks
 

@@ -29,6 +29,7 @@ STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
 HB_SIZES = (2, 4, 6, 10, 20, 40, 60, 80, 100, 120, 150)
 DOL_SIZES = (3, 6, 9, 12, 24, 36, 60, 81, 99, 120, 150)
 VIDEO_SUFFIXES = (".gif", ".mp4")
+NEEDS_PARAMS = ("learned",)  # registered policies that cannot be built without keywords
 
 _METRICS = (
     "converged",
@@ -78,12 +79,21 @@ def _env_kwargs(args: argparse.Namespace, n: int) -> dict[str, Any]:
     return kwargs
 
 
-def register(subparsers: Any) -> None:
-    """Add the ``run`` and ``compare`` subcommands."""
+def _policy_choices() -> list[str]:
+    """Registered policies that build without arguments (not ``learned``: it needs a model path).
+
+    A learned model is evaluated with ``swarm-decision train-compare``.
+    """
     from swarm_decision_env.baselines.registry import names
 
+    return [name for name in names() if name not in NEEDS_PARAMS]
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``run`` and ``compare`` subcommands."""
+    choices = _policy_choices()
     run = subparsers.add_parser("run", help="run one episode of a strategy and print its metrics")
-    run.add_argument("--strategy", "-s", default="honey_bee", choices=names())
+    run.add_argument("--strategy", "-s", default="honey_bee", choices=choices)
     run.add_argument("-n", "--n-robots", type=int, default=20, help="swarm size (20)")
     run.add_argument("-r", "--comm-range", type=float, default=0.8, help="radio range, m (0.8)")
     run.add_argument("--seed", type=int, default=0)
@@ -106,7 +116,7 @@ def register(subparsers: Any) -> None:
     )
     compare.add_argument("-r", "--comm-range", type=float, default=0.8, help="radio range (0.8)")
     compare.add_argument("--workers", type=int, default=2, help="worker processes (2)")
-    compare.add_argument("--strategies", nargs="+", default=list(STRATEGIES), choices=names())
+    compare.add_argument("--strategies", nargs="+", default=list(STRATEGIES), choices=choices)
     compare.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     _env_args(compare)
     compare.set_defaults(func=compare_command)

@@ -95,3 +95,12 @@ def test_division_of_labor_sizes_follow_the_study() -> None:
     assert division_of_labor_size(20) == 24
     assert division_of_labor_size(150) == 150
     assert division_of_labor_size(7) == 9
+
+
+@pytest.mark.parametrize(
+    "argv", [["run", "--strategy", "learned"], ["compare", "--strategies", "learned"]]
+)
+def test_policies_that_need_a_model_path_are_not_offered(argv: list[str]) -> None:
+    # "learned" needs path=...; run and compare cannot pass it (train-compare does).
+    with pytest.raises(SystemExit):
+        main([*argv, "--max-cycles", "5"])

@@ -142,13 +142,18 @@ def run_command(args: argparse.Namespace) -> int:
     from swarm_decision_env.baselines.evaluate import run_episode
     from swarm_decision_env.env import SwarmDecisionEnv
 
-    if args.video is not None:
+    error = None
+    if args.seed < 0:
+        error = f"--seed={args.seed} is out of range: allowed >= 0"
+    elif args.video is not None:
         error = _check_video_path(args.video)
         if error is None and args.frame_every < 1:
             error = f"--frame-every={args.frame_every} is out of range: allowed >= 1"
-        if error is not None:
-            print(f"error: {error}", file=sys.stderr)
-            return 2
+        if error is None and not args.fps > 0:
+            error = f"--fps={args.fps} is out of range: allowed > 0"
+    if error is not None:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     kwargs = _env_kwargs(args, args.n_robots)
     try:
         env = SwarmDecisionEnv(

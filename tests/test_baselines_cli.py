@@ -104,3 +104,17 @@ def test_policies_that_need_a_model_path_are_not_offered(argv: list[str]) -> Non
     # "learned" needs path=...; run and compare cannot pass it (train-compare does).
     with pytest.raises(SystemExit):
         main([*argv, "--max-cycles", "5"])
+
+
+@pytest.mark.parametrize(
+    ("extra", "field"),
+    [(["--seed", "-1"], "--seed"), (["--video", "x.gif", "--fps", "0"], "--fps")],
+    ids=["seed", "fps"],
+)
+def test_run_bad_option_is_refused_before_the_episode(
+    extra: list[str], field: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    extra = [str(tmp_path / a) if a.endswith(".gif") else a for a in extra]
+    assert main(["run", "--max-cycles", "5", *extra]) == 2
+    assert field in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()

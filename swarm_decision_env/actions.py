@@ -61,15 +61,35 @@ def _clip_actions(
     o_get = np.empty((n, keys), np.bool_)
     o_op = np.empty(n, np.int8)
     for i in range(n):
-        scalars = (move[i, 0] + move[i, 1], broadcast[i], belief[i], put[i].sum(),
-                   put_value[i].sum(), get[i].sum(), opinion[i])  # fmt: skip
-        for f in range(7):
-            if not np.isfinite(scalars[f]):
-                return i, f, o_move, o_bc, o_belief, o_put, o_pv, o_get, o_op
-        length = math.hypot(move[i, 0], move[i, 1])
+        # Element by element: a sum of large finite values overflows to inf.
+        bad = -1
+        if not (np.isfinite(move[i, 0]) and np.isfinite(move[i, 1])):
+            bad = 0
+        elif not np.isfinite(broadcast[i]):
+            bad = 1
+        elif not np.isfinite(belief[i]):
+            bad = 2
+        elif not np.all(np.isfinite(put[i])):
+            bad = 3
+        elif not np.all(np.isfinite(put_value[i])):
+            bad = 4
+        elif not np.all(np.isfinite(get[i])):
+            bad = 5
+        elif not np.isfinite(opinion[i]):
+            bad = 6
+        if bad >= 0:
+            return i, bad, o_move, o_bc, o_belief, o_put, o_pv, o_get, o_op
+        mx = move[i, 0]
+        my = move[i, 1]
+        length = math.hypot(mx, my)
+        if math.isinf(length):  # finite but huge: shrink first so the length is finite
+            big = max(abs(mx), abs(my))
+            mx /= big
+            my /= big
+            length = math.hypot(mx, my)
         scale = 1.0 / length if length > 1.0 else 1.0
-        o_move[i, 0] = move[i, 0] * scale
-        o_move[i, 1] = move[i, 1] * scale
+        o_move[i, 0] = mx * scale
+        o_move[i, 1] = my * scale
         o_bc[i] = min(max(np.rint(broadcast[i]), 0.0), 2.0)
         o_belief[i] = min(max(belief[i], 0.0), 1.0)
         o_op[i] = min(max(np.rint(opinion[i]), 0.0), 2.0)

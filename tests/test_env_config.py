@@ -207,3 +207,24 @@ def test_out_of_range_actions_are_clipped() -> None:
     np.testing.assert_array_equal(wild.world.positions, tame.world.positions)
     np.testing.assert_array_equal(wild.world.replicas.value[2], [0.0, 1.0])
     assert wild.world.radio.bc_tag[1] == 2
+
+
+def test_huge_finite_actions_are_clipped_not_rejected() -> None:
+    """Finite values whose sum or length overflows are out of range, not non-finite."""
+    wild = _env(3)
+    tame = _env(3)
+    a = _dict_actions(wild)
+    b = _dict_actions(tame)
+    a["robot_0"]["move"] = np.array([1.5e308, 0.0])  # length finite, sum of squares not
+    b["robot_0"]["move"] = np.array([1.0, 0.0], np.float32)
+    a["robot_1"]["move"] = np.array([1.5e308, -1.5e308])  # its length overflows
+    b["robot_1"]["move"] = np.array([math.sqrt(0.5), -math.sqrt(0.5)])
+    a["robot_2"]["put"] = np.array([1, 1], np.int8)
+    b["robot_2"]["put"] = np.array([1, 1], np.int8)
+    a["robot_2"]["put_value"] = np.array([1e308, 1e308])  # their sum overflows -> [1, 1]
+    b["robot_2"]["put_value"] = np.array([1.0, 1.0], np.float32)
+    obs_a, *_ = wild.step(a)
+    obs_b, *_ = tame.step(b)
+    for agent in obs_a:
+        np.testing.assert_array_equal(obs_a[agent], obs_b[agent])
+    np.testing.assert_array_equal(wild.world.positions, tame.world.positions)

@@ -44,6 +44,7 @@ from swarm_decision_env.baselines.zone_cycle import (
     ZONE_B,
     ZONE_NONE,
     ZoneCyclePolicy,
+    check_bool,
     check_int,
     check_range,
 )
@@ -96,6 +97,7 @@ class DivisionOfLabor(ZoneCyclePolicy):
     ) -> None:
         check_range("weight", weight, 0.0, 1.0)
         check_int("networker_read_every", networker_read_every, 1)
+        check_bool("first_put_zero", first_put_zero)
         roles = tuple(roles)
         if not roles or any(r not in _ROLE_ZONE for r in roles):
             raise ValueError(

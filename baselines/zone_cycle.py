@@ -197,6 +197,12 @@ def check_int(name: str, value: object, low: int) -> None:
         raise ValueError(f"{name}={value!r} is out of range: allowed >= {low}")
 
 
+def check_bool(name: str, value: object) -> None:
+    """Raise TypeError naming ``name`` unless it is a bool (a string "False" is not)."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
+
+
 def check_range(name: str, value: object, low: float, high: float) -> None:
     """Raise TypeError / ValueError naming ``name`` unless it is a number in [low, high]."""
     if isinstance(value, bool) or not isinstance(value, int | float | np.floating):

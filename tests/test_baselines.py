@@ -104,6 +104,18 @@ def test_bad_parameters_name_the_field(factory: Any, kwargs: dict, field: str) -
         factory(**kwargs)
 
 
+@pytest.mark.parametrize(
+    ("factory", "field"),
+    [(Stigmergy, "tie_leaves_no_group"), (DivisionOfLabor, "first_put_zero")],
+    ids=["Stigmergy", "DivisionOfLabor"],
+)
+def test_bug_flags_must_be_bools(factory: Any, field: str) -> None:
+    # A string from a config file or command line ("False") must not switch a flag on.
+    with pytest.raises(TypeError, match=field):
+        factory(**{field: "False"})
+    assert getattr(factory(**{field: np.bool_(True)}), field) is True
+
+
 # --------------------------------------------------------------- convergence
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize(

@@ -2,7 +2,8 @@
 
 For each swarm size N the script builds the env (for N > 150 the arena grows
 so that the nest keeps the density of N = 150 in the study's 4 m arena), draws
-20 sets of random actions from the action spaces before timing, and times:
+20 sets of random actions from the action spaces before timing (opinions held
+undecided, so that no random consensus ends the episode mid-timing), and times:
 
 - ``dict``: ``env.step`` through the PettingZoo dict API (actions cycled);
 - ``batch``: ``env.step_batch`` with the same actions as arrays (the fast path);
@@ -40,6 +41,9 @@ def measure(n: int, ticks: int, substeps: int | None) -> dict[str, float]:
     space = env.action_space(env.possible_agents[0])
     space.seed(0)
     dicts = [{a: space.sample() for a in env.possible_agents} for _ in range(20)]
+    for d in dicts:  # no consensus: the episode must not end inside the timing
+        for action in d.values():
+            action["opinion"] = 0
     batches = [SwarmAction.from_dicts(d, env.possible_agents) for d in dicts]
     for i in range(50):  # warm up (numba kernels are compiled or loaded from cache)
         env.step(dicts[i % 20])

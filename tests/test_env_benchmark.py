@@ -1,0 +1,23 @@
+"""The throughput benchmark runs at every swarm size, the smallest included.
+
+Random opinions make a small swarm agree by chance (two robots: 2 / 9 of the
+ticks); the benchmark must keep timing a live episode, not crash in
+``step_batch`` or time ``step`` calls that return nothing after the end.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "step_throughput.py"
+
+
+def test_benchmark_times_live_episodes_at_small_n() -> None:
+    spec = importlib.util.spec_from_file_location("step_throughput", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    rates = module.measure(2, ticks=60, substeps=1)
+    assert set(rates) == {"dict", "batch", "pymunk"}
+    assert all(rate > 0 for rate in rates.values())

@@ -76,11 +76,17 @@ def run_episode(
 
     Returns:
         The episode's :class:`EpisodeResult`.
+
+    Raises:
+        TypeError: If ``policy_params`` come with a built policy, or ``env``
+            with env keywords.
     """
     from swarm_decision_env.baselines.registry import make
 
     if isinstance(policy, str):
         policy = make(policy, **dict(policy_params or {}))
+    elif policy_params:
+        raise TypeError("policy_params apply to a policy name only: the policy is already built")
     if env is None:
         env = SwarmDecisionEnv(**env_kwargs)
     elif env_kwargs:

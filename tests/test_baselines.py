@@ -132,6 +132,13 @@ def test_converges_to_the_better_zone(
     assert res.convergence_time_s is not None and res.convergence_time_s < 1000.0
 
 
+def test_run_episode_refuses_what_it_would_ignore() -> None:
+    with pytest.raises(TypeError, match="policy_params"):
+        run_episode(make("stigmergy"), policy_params={"weight": 0.5}, max_cycles=5)
+    with pytest.raises(TypeError, match="env"):
+        run_episode("stigmergy", env=SwarmDecisionEnv(n_robots=3), n_robots=3)
+
+
 def test_same_seed_same_episode() -> None:
     a = run_episode("stigmergy", seed=4, n_robots=10, max_cycles=400)
     b = run_episode("stigmergy", seed=4, n_robots=10, max_cycles=400)

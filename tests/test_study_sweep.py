@@ -174,3 +174,15 @@ def test_an_episode_that_raises_is_recorded_and_the_sweep_goes_on(tmp_path: Path
     assert [t.label for t in pending_tasks(spec, root, retry_errors=True)] == ["exploding"]
     text = write_report(tmp_path).read_text()
     assert "## Episodes that raised" in text and "boom at tick 1" in text
+
+
+def test_report_warns_when_other_env_keywords_are_pooled(tmp_path: Path) -> None:
+    one = SweepSpec("one", (PolicyEntry("random", env={"n_robots": 2}),), {"max_cycles": 5}, (0,))
+    run_sweep(one, tmp_path, workers=1, progress=False)
+    assert "**Warning:**" not in write_report(tmp_path).read_text()
+    two = SweepSpec(
+        "two", (PolicyEntry("random", env={"n_robots": 2}),), {"max_cycles": [5, 6]}, (0,)
+    )
+    run_sweep(two, tmp_path, workers=1, progress=False)
+    warning = [ln for ln in write_report(tmp_path).read_text().splitlines() if "Warning" in ln]
+    assert len(warning) == 1 and "`max_cycles`" in warning[0] and "`n_robots`" not in warning[0]

@@ -17,7 +17,7 @@ import pandas as pd
 import swarm_decision_env
 from swarm_decision_env.study.figures import FIGURES, labels_in_order, ok_rows, plot
 from swarm_decision_env.study.findings import check_all, prepare
-from swarm_decision_env.study.results import ResultsDir
+from swarm_decision_env.study.results import ResultsDir, env_columns
 
 REPORT = "report.md"
 
@@ -49,6 +49,16 @@ def summary_table(df: pd.DataFrame) -> str:
     return markdown_table(["policy", "R (m)", "N", "seeds", "converged", "correct",
                            "median time (s)*", "median avoidance/robot (s)",
                            "median conflicts/robot"], rows)
+
+
+def pooled_keywords(df: pd.DataFrame) -> list[str]:
+    """Return the env keywords besides N and R that take several values within a policy.
+
+    The figures, the findings and the summary group rows by policy, R and N
+    only, so rows that differ in such a keyword are pooled there.
+    """
+    cols = [c for c in env_columns() if c not in ("n_robots", "comm_range") and c in df.columns]
+    return [c for c in cols if (df.groupby("label")[c].nunique(dropna=False) > 1).any()]
 
 
 def write_report(root: str | Path) -> Path:
@@ -84,6 +94,15 @@ def write_report(root: str | Path) -> Path:
             "converge as the time limit.",
             "",
         ]
+        pooled = pooled_keywords(df)
+        if pooled:
+            lines += [
+                f"**Warning:** {', '.join(f'`{c}`' for c in pooled)} take several values within "
+                "a policy. The figures, the findings and the summary group rows by policy, R and "
+                "N only, so they pool those settings: put each setting in its own results folder "
+                "to see it on its own.",
+                "",
+            ]
     lines += ["## Findings", ""]
     lines.append(markdown_table(
         ["#", "finding", "source", "verdict"],

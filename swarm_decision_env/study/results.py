@@ -11,8 +11,10 @@ Layout of a results folder::
 
 Each file is written to a temporary name and renamed into place, so a killed
 sweep leaves only whole rows; the config hash is the row key, so a re-run
-skips the rows already there. Existing files are never modified or removed;
-an unreadable file stops the sweep before any episode runs.
+skips the rows already there. A row is only ever replaced by a re-run of
+its own episode (``--retry-errors`` for a row that recorded an error, or
+``--maps`` for a row without its maps file); nothing is removed, and an
+unreadable file stops the sweep before any episode runs.
 """
 
 from __future__ import annotations

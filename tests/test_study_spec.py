@@ -124,6 +124,15 @@ def test_bad_spec_fails_before_any_episode(tmp_path: Path, data: dict, message: 
     assert not out.exists()  # nothing ran, nothing was created
 
 
+@pytest.mark.parametrize("workers", [0, -2])
+def test_bad_worker_count_fails_before_anything(tmp_path: Path, workers: int) -> None:
+    out = tmp_path / "results"
+    spec = SweepSpec("s", (PolicyEntry("random"),), {"max_cycles": 5}, (0,))
+    with pytest.raises(ValueError, match=f"workers={workers} is out of range"):
+        run_sweep(spec, out, workers=workers, progress=False)
+    assert not out.exists()
+
+
 def _sentinel_dataset(root: Path) -> dict[Path, bytes]:
     spec = SweepSpec("s", (PolicyEntry("random", env={"n_robots": 2}),), {"max_cycles": 5}, (0,))
     run_sweep(spec, root, workers=1, progress=False)

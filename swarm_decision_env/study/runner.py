@@ -210,11 +210,12 @@ def run_sweep(
             raise ValueError(
                 "the ray backend needs ray: pip install 'swarm-decision-env[distributed]'"
             ) from exc
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers={workers!r} is out of range: allowed an int >= 1")
     tasks = spec.validate()
     results = ResultsDir(out, create=True)
-    workers = workers or os.cpu_count() or 1
-    if workers < 1:
-        raise ValueError(f"workers={workers} must be >= 1")
     todo = pending_tasks(spec, results, retry_errors)
     results.write_spec(spec.name, spec.to_dict())
     start = time.perf_counter()

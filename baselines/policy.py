@@ -85,7 +85,16 @@ class SwarmPolicy(ABC):
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[dict[str, dict[str, Any]], Any]:
-        """SB3-style entry point on PettingZoo dicts (memory is kept inside)."""
+        """SB3-style entry point on PettingZoo dicts (memory is kept inside).
+
+        Raises:
+            RuntimeError: If :meth:`reset` has not started an episode.
+        """
+        if not self.agents:
+            raise RuntimeError(
+                "call reset(agents, layout) before predict(): the policy does not know "
+                "the agents yet"
+            )
         obs = np.asarray([observation[a] for a in self.agents], np.float32)
         return self.act(obs).to_dicts(self.agents), state
 

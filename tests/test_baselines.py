@@ -269,6 +269,13 @@ def test_predict_on_pettingzoo_dicts_matches_act_on_arrays(strategy: str) -> Non
             break
 
 
+@pytest.mark.parametrize("strategy", [*STRATEGIES, "random"])
+def test_predict_before_reset_says_so(strategy: str) -> None:
+    observations, _ = swarm_decision_v0.parallel_env(n_robots=3).reset(seed=0)
+    with pytest.raises(RuntimeError, match="reset"):
+        make(strategy).predict(observations)
+
+
 # --------------------------------------------------------------- avoidance counter
 @pytest.mark.parametrize("strategy", STRATEGIES)
 def test_avoidance_counter_agrees_with_the_env(strategy: str) -> None:

@@ -119,6 +119,9 @@ class EnvConfig:
             resolved: ``"max_value"`` (the study), ``"min_value"``, or a
             ``numba.njit`` function ``(local_value, local_writer, incoming_value,
             incoming_writer) -> bool`` returning True to keep the incoming entry.
+            It must pick the same entry whichever side holds it (the built-in
+            ones break value ties by the larger writer id), or the two robots
+            re-broadcast their entries and count a conflict every tick.
         reward_time: Team reward per tick before consensus (a time penalty).
         reward_correct: Team reward on the tick the swarm agrees on the better zone.
         reward_wrong: Team reward on the tick the swarm agrees on the worse zone.

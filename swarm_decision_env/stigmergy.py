@@ -33,16 +33,27 @@ MSG_PUT = 1
 MSG_QUERY = 2
 
 
+# A handler must pick the same entry on both sides of a conflict: two robots
+# that each keep their own entry re-broadcast it to each other and count a
+# conflict every tick, forever. The built-in ones break value ties by writer id.
+
+
 @njit(cache=True)
 def keep_larger_value(local_value: float, local_writer: int, value: float, writer: int) -> bool:
-    """Study's conflict handler: keep the incoming entry if its value is larger."""
-    return value > local_value
+    """Study's conflict handler: keep the incoming entry if its value is larger.
+
+    Equal values: the entry of the larger writer id is kept.
+    """
+    return value > local_value or (value == local_value and writer > local_writer)
 
 
 @njit(cache=True)
 def keep_smaller_value(local_value: float, local_writer: int, value: float, writer: int) -> bool:
-    """Alternative conflict handler: keep the incoming entry if its value is smaller."""
-    return value < local_value
+    """Alternative conflict handler: keep the incoming entry if its value is smaller.
+
+    Equal values: the entry of the larger writer id is kept.
+    """
+    return value < local_value or (value == local_value and writer > local_writer)
 
 
 CONFLICT_HANDLERS: dict[str, Callable[..., bool]] = {

@@ -149,6 +149,22 @@ def test_conflict_handler_decides_the_entry_kept(placed_env, handler, settled: f
     assert env.world.replicas.conflicts.sum() == n // 2 + 1  # once per robot on the losing side
 
 
+@pytest.mark.parametrize("handler", ["max_value", "min_value"])
+def test_equal_values_by_different_writers_settle(placed_env, handler: str) -> None:
+    """A tie in value is broken the same way on both sides: one conflict, then quiet."""
+    env = placed_env(chain(3, 0.3), comm_range=0.4, conflict_handler=handler)
+    action = idle(env)
+    action.put[[0, 2], 0] = True
+    action.put_value[[0, 2], 0] = 0.5  # the same value, the same timestamp
+    env.step_batch(action)
+    for _ in range(8):
+        batch = env.step_batch(idle(env))
+    assert env.world.replicas.writer[:, 0].tolist() == [2, 2, 2]  # the larger writer id
+    assert batch.conflicts.tolist() == [1, 1, 0]  # robot 2 keeps its own entry quietly
+    assert env.world.radio.outbox.bytes.sum() == 0
+    assert (env.world.replicas.q_type == MSG_NONE).all()
+
+
 def test_newer_timestamp_wins_without_conflict(placed_env) -> None:
     env = placed_env(chain(5, 0.3), comm_range=0.4)
     first = idle(env)

@@ -115,6 +115,13 @@ def test_nothing_converged_is_not_enough_data() -> None:
     assert v["range_helps_honey_bee"] == NO_DATA
 
 
+def test_timeouts_under_a_shorter_limit_do_not_count_as_the_papers_failures() -> None:
+    df = paper_like()
+    df["max_cycles"] = 6000  # 600 s: a failed run might have converged within 6000 s
+    verdict = next(v for v in check_all(df) if v.key == "honey_bee_dense_short_range")
+    assert verdict.verdict == NO_DATA and "shorter than the paper's 6000 s" in verdict.evidence
+
+
 @pytest.mark.parametrize("key", [k for k, *_ in FINDINGS])
 def test_each_finding_has_a_title_and_source(key: str) -> None:
     entry = next(f for f in FINDINGS if f[0] == key)

@@ -25,6 +25,7 @@ HB, STIG, DOL = "honey_bee", "stigmergy", "division_of_labor"
 HOLDS, FAILS, NO_DATA = "holds", "does not hold", "not enough data"
 # (N, R) where every Honey Bee run of the paper failed to converge (Fig. 3 caption).
 PAPER_FAILED = {(120, 0.4), (150, 0.4), (150, 0.8)}
+PAPER_LIMIT_TICKS = 60_000  # the study's 6000 s timeout
 
 
 @dataclass
@@ -128,18 +129,27 @@ def _faster_than_hb(df: pd.DataFrame) -> tuple[str, str]:
 def _hb_fails_dense_short(df: pd.DataFrame) -> tuple[str, str]:
     hb = df[df["label"] == HB]
     cell = list(zip(hb["n_robots"], np.round(hb["comm_range"].astype(float), 3), strict=True))
-    dense = hb[[c in PAPER_FAILED for c in cell]]
+    dense = hb[np.array([c in PAPER_FAILED for c in cell], bool)]
+    # The paper's runs failed within 6000 s; one that timed out under a shorter limit
+    # may still have converged within it, so it is no evidence either way.
+    censored = ~dense["converged"].astype(bool) & (dense["max_cycles"] < PAPER_LIMIT_TICKS)
+    dense = dense[~censored]
     rest = hb[hb["n_robots"] <= 60]
     if dense.empty or rest.empty:
         return NO_DATA, ("needs honey_bee runs in a cell where all of the paper's failed "
-                         f"(N, R) in {sorted(PAPER_FAILED)} and at N <= 60")
+                         f"(N, R) in {sorted(PAPER_FAILED)} and at N <= 60"
+                         + (f"; {int(censored.sum())} runs there hit a limit shorter than the "
+                            "paper's 6000 s without converging, which says nothing about 6000 s"
+                            if censored.any() else ""))
     fail_dense = 1.0 - dense["converged"].mean()
     fail_rest = 1.0 - rest["converged"].mean()
     cells = dense.groupby(["n_robots", "comm_range"])["converged"].agg(["size", "sum"])
     detail = ", ".join(f"N={n} R={r}: {int(c['size'] - c['sum'])}/{int(c['size'])} failed"
                        for (n, r), c in cells.iterrows())
     ev = (f"non-convergence where all of the paper's runs failed: {fail_dense:.0%} ({detail}); "
-          f"at N <= 60: {fail_rest:.0%}")
+          f"at N <= 60: {fail_rest:.0%}"
+          + (f"; left out: {int(censored.sum())} runs there that hit a limit shorter than "
+             "6000 s without converging" if censored.any() else ""))
     return (HOLDS if fail_dense >= 0.5 and fail_dense > fail_rest else FAILS), ev
 
 

@@ -205,7 +205,7 @@ def check_bool(name: str, value: object) -> None:
 
 def check_range(name: str, value: object, low: float, high: float) -> None:
     """Raise TypeError / ValueError naming ``name`` unless it is a number in [low, high]."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating):
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
     if not (low <= float(value) <= high):
         raise ValueError(f"{name}={value!r} is out of range: allowed [{low}, {high}]")

@@ -116,6 +116,14 @@ def test_bug_flags_must_be_bools(factory: Any, field: str) -> None:
     assert getattr(factory(**{field: np.bool_(True)}), field) is True
 
 
+def test_numpy_numbers_are_accepted() -> None:
+    # Values from a numpy parameter grid (np.arange gives np.int64) are numbers too.
+    assert HoneyBee(wait_per_belief=np.int64(100)).wait_per_belief == 100.0
+    assert Stigmergy(wait_ticks=np.int64(50), weight=np.float32(0.5)).weight == 0.5
+    with pytest.raises(TypeError, match="weight"):
+        Stigmergy(weight=np.bool_(True))
+
+
 # --------------------------------------------------------------- convergence
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize(

@@ -67,7 +67,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
     a range-limited radio with a 75-byte packet per tick and share a virtual
     stigmergy table. The env measures movement congestion (time avoiding
     collisions, contacts) and communication congestion (stigmergy conflicts,
-    queued radio bytes). One step is one 0.1 s control tick.
+    radio bytes sent). One step is one 0.1 s control tick.
 
     ## Action Space
 

@@ -3,7 +3,7 @@
 The image is drawn with numpy alone (``rgb_array`` needs no extra); the
 ``human`` mode shows the same image in a pygame window, imported lazily.
 Colours: zone A pale blue, zone B pale red (with the tile pattern for the tile
-floor), nest grey, the light yellow, beacons as squares behind the walls,
+floor), nest grey, the light yellow, beacons as discs behind the walls,
 robots blue (opinion A), red (B) or white (undecided), each with a heading tick.
 """
 

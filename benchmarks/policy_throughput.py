@@ -26,8 +26,8 @@ from swarm_decision_env.env import SwarmDecisionEnv
 
 
 def mixed(action: SwarmAction) -> SwarmAction:
-    """Keep the episode from ending: the declared opinions alternate A / B."""
-    action.opinion = np.arange(len(action.opinion)) % 2 + 1
+    """Keep the episode from ending: every declared opinion is undecided (any N, even 1)."""
+    action.opinion = np.zeros(len(action.opinion), np.int64)
     return action
 
 

@@ -43,7 +43,9 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--n", type=int, nargs="+", default=[6, 60, 150])
     parser.add_argument("--r", type=float, nargs="+", default=[0.4, 1.2])
-    parser.add_argument("--strategies", nargs="+", default=list(STRATEGIES))
+    parser.add_argument(
+        "--strategies", nargs="+", default=list(STRATEGIES), choices=[*STRATEGIES, "random"]
+    )
     parser.add_argument("--max-cycles", type=int, default=60_000)
     parser.add_argument("--csv", default=None, help="also write one row per episode here")
     parser.add_argument(

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib.util
+import subprocess
+import sys
 from pathlib import Path
 from types import ModuleType
 
@@ -23,3 +25,12 @@ def test_policy_throughput_times_live_episodes_even_for_one_robot() -> None:
     assert module.time_random(1, ticks=20, warmup=5, seed=0) > 0
     steps_per_s, act_us, _ = module.time_strategy("stigmergy", 1, ticks=20, warmup=5, seed=0)
     assert steps_per_s > 0 and act_us > 0
+
+
+def test_convergence_table_refuses_an_unknown_strategy_before_running() -> None:
+    # The pool would otherwise run every other episode of the table before the error showed.
+    script = str(BENCHMARKS / "convergence_table.py")
+    small = ["--n", "6", "--seeds", "1", "--max-cycles", "10"]  # quick even if it ran
+    argv = [sys.executable, script, "--strategies", "ants", *small]
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "invalid choice: 'ants'" in done.stderr

@@ -172,6 +172,13 @@ def test_an_episode_that_raises_is_recorded_and_the_sweep_goes_on(tmp_path: Path
     assert pd.isna(df.loc["random", "error"]) and df.loc["random", "ticks"] > 0
     assert pending_tasks(spec, root) == []
     assert [t.label for t in pending_tasks(spec, root, retry_errors=True)] == ["exploding"]
+    # with maps on, a row without maps is pending, but an error row only with retry_errors
+    mapped = spec.with_maps(True)
+    assert [t.label for t in pending_tasks(mapped, root)] == ["random"]
+    assert [t.label for t in pending_tasks(mapped, root, retry_errors=True)] == [
+        "exploding",
+        "random",
+    ]
     text = write_report(tmp_path).read_text()
     assert "## Episodes that raised" in text and "boom at tick 1" in text
 

@@ -158,14 +158,18 @@ def pending_tasks(spec: SweepSpec, results: ResultsDir, retry_errors: bool = Fal
     """Return the tasks of ``spec`` that the results folder does not hold yet.
 
     With maps enabled, an episode whose maps are missing is pending too (it
-    is re-run and its row rewritten with the same values).
+    is re-run and its row rewritten with the same values), unless its row
+    recorded an error: such a row has no maps and is re-run only with
+    ``retry_errors``.
     """
     have = results.keys()
+    errors = results.error_keys() if retry_errors or spec.maps.enabled else set()
     if retry_errors:
-        have -= results.error_keys()
+        have -= errors
     out: dict[str, Task] = {}
     for t in spec.tasks():
-        if t.key not in have or (spec.maps.enabled and not results.has_maps(t.key)):
+        no_maps = spec.maps.enabled and t.key not in errors and not results.has_maps(t.key)
+        if t.key not in have or no_maps:
             out.setdefault(t.key, t)
     return list(out.values())
 

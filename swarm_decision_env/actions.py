@@ -69,13 +69,17 @@ def _clip_actions(
             bad = 1
         elif not np.isfinite(belief[i]):
             bad = 2
-        elif not np.all(np.isfinite(put[i])):
-            bad = 3
-        elif not np.all(np.isfinite(put_value[i])):
-            bad = 4
-        elif not np.all(np.isfinite(get[i])):
-            bad = 5
-        elif not np.isfinite(opinion[i]):
+        # Loops, not np.isfinite(row): no allocation per robot.
+        for k in range(keys):
+            if bad < 0 and not np.isfinite(put[i, k]):
+                bad = 3
+        for k in range(keys):
+            if bad < 0 and not np.isfinite(put_value[i, k]):
+                bad = 4
+        for k in range(keys):
+            if bad < 0 and not np.isfinite(get[i, k]):
+                bad = 5
+        if bad < 0 and not np.isfinite(opinion[i]):
             bad = 6
         if bad >= 0:
             return i, bad, o_move, o_bc, o_belief, o_put, o_pv, o_get, o_op

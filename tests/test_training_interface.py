@@ -206,6 +206,17 @@ def test_config_round_trips_and_overrides(tmp_path):
     assert TrainConfig().with_overrides(["wrapper.rho_pairs=[]"]).env_kwargs()["rho_pairs"] is None
 
 
+def test_out_flag_keeps_the_path_verbatim(tmp_path):
+    import argparse
+
+    from swarm_decision_env.training.train import add_arguments, config_from_args
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    for out in ("runs\\new", 'runs/a"b', "C:\\runs\\try"):
+        assert config_from_args(parser.parse_args(["--out", out])).out_dir == out
+
+
 def test_config_reads_toml_without_tomllib():
     """Python 3.10 has no tomllib: the config module falls back to tomli."""
     import subprocess

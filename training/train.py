@@ -17,6 +17,7 @@ The same config and seed give the same weights (torch on CPU, one thread).
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from collections.abc import Sequence
@@ -173,7 +174,7 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
         if value is not None:
             overrides.append(f"{key}={value}")
     if args.out is not None:
-        overrides.append(f'out_dir="{args.out}"')
+        overrides.append(f"out_dir={json.dumps(args.out)}")  # a TOML string, escaped
     return config.with_overrides(overrides)
 
 

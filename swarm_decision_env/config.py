@@ -17,6 +17,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 FLOOR_MODELS = ("bernoulli", "tiles")
 PLACEMENTS = ("uniform", "normal")
 CONFLICT_HANDLERS = ("max_value", "min_value")
@@ -83,6 +85,20 @@ def _check_conflict_handler(handler: Any) -> None:
     if arity != 4:
         raise TypeError(
             f"conflict_handler must take 4 arguments {expected}, got {handler!r} taking {arity}"
+        )
+    # Compile it for the kernel's argument types (float64, int64, float64, int64)
+    # now: a typing error would otherwise surface inside the first step.
+    try:
+        result = handler(0.5, 0, 0.25, 1)
+    except Exception as err:
+        raise TypeError(
+            f"conflict_handler {handler!r} fails on (0.5, 0, 0.25, 1), a call as the radio "
+            f"kernel makes it {expected}: {type(err).__name__}: {err}"
+        ) from None
+    if not isinstance(result, bool | np.bool_):
+        raise TypeError(
+            f"conflict_handler must return a bool {expected}, got {handler!r} returning "
+            f"{type(result).__name__} {result!r}"
         )
 
 

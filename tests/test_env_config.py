@@ -32,6 +32,16 @@ def _three_argument_handler(local_value, value, writer):
     return value > local_value
 
 
+@njit
+def _untypable_handler(local_value, local_writer, value, writer):
+    return local_value.no_such_attribute > value
+
+
+@njit
+def _non_bool_handler(local_value, local_writer, value, writer):
+    return (value, local_value)
+
+
 BAD_ARGUMENTS = [
     # (keyword, value, error, id)
     ("n_robots", 0, ValueError, "n_robots-zero"),
@@ -69,6 +79,8 @@ BAD_ARGUMENTS = [
     ("conflict_handler", 5, TypeError, "conflict_handler-int"),
     ("conflict_handler", _plain_python_handler, TypeError, "conflict_handler-not-njit"),
     ("conflict_handler", _three_argument_handler, TypeError, "conflict_handler-wrong-arity"),
+    ("conflict_handler", _untypable_handler, TypeError, "conflict_handler-typing-error"),
+    ("conflict_handler", _non_bool_handler, TypeError, "conflict_handler-not-bool"),
     ("render_mode", "ansi", ValueError, "render_mode-unsupported"),
     ("privileged_observations", 1, TypeError, "privileged_observations-int"),
     ("reward_time", math.nan, ValueError, "reward_time-nan"),

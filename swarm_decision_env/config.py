@@ -29,6 +29,7 @@ ROBOT_RADIUS = 0.0704
 WHEEL_DISTANCE = 0.1054
 ROBOT_MASS = 0.4
 TICKS_PER_SECOND = 10
+MAX_TILES_PER_SIDE = 4096  # floor="tiles": the grid is at most 4096 x 4096 tiles
 
 
 def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None:
@@ -114,7 +115,8 @@ class EnvConfig:
         floor: ``"bernoulli"`` (each ground reading a fresh draw, as the
             reference configuration) or ``"tiles"`` (a persistent tile grid per
             episode, as the paper's text describes).
-        tile_size: Tile edge in metres for ``floor="tiles"``, in (0, 1].
+        tile_size: Tile edge in metres for ``floor="tiles"``, in (0, 1], and at
+            least ``arena_size / 4096`` with the tile floor (at most 4096 tiles a side).
         placement: ``"uniform"`` over the nest or ``"normal"`` around its centre.
         placement_std: Standard deviation (x, y share it) of the normal placement,
             in metres, in (0, 2].
@@ -196,6 +198,17 @@ class EnvConfig:
         _check_int("physics_substeps", self.physics_substeps, 1, 100)
         _check_float("max_speed", self.max_speed, 0.0, 2.0, low_open=True)
         _check_float("arena_size", self.arena_size, 2.0, 100.0)
+        if (
+            self.floor == "tiles"
+            and math.ceil(self.arena_size / self.tile_size) > MAX_TILES_PER_SIDE
+        ):
+            # The grid is drawn at every reset: a tiny tile would exhaust memory there.
+            low = self.arena_size / MAX_TILES_PER_SIDE
+            raise ValueError(
+                f"tile_size={self.tile_size!r} is out of range for floor='tiles' in a "
+                f"{self.arena_size} m arena: allowed [{low:.6g}, 1.0] (at most "
+                f"{MAX_TILES_PER_SIDE} tiles per side)"
+            )
         _check_int("stigmergy_keys", self.stigmergy_keys, 1, 16)
         if isinstance(self.conflict_handler, str):
             _check_choice("conflict_handler", self.conflict_handler, CONFLICT_HANDLERS)

@@ -103,6 +103,18 @@ def test_out_of_range_message_gives_value_and_allowed_range() -> None:
     assert "rho_a" in message and "1.5" in message and "[0.0, 1.0]" in message
 
 
+@pytest.mark.parametrize(
+    ("arena_size", "tile_size"),
+    [pytest.param(4.0, 1e-4, id="4m-0.1mm"), pytest.param(100.0, 0.02, id="100m-2cm")],
+)
+def test_tile_grid_too_fine_fails_at_construction(arena_size: float, tile_size: float) -> None:
+    # The grid is drawn at reset: 40,000 x 40,000 tiles would exhaust memory there.
+    with pytest.raises(ValueError, match="tile_size.*allowed"):
+        swarm_decision_v0.parallel_env(floor="tiles", arena_size=arena_size, tile_size=tile_size)
+    swarm_decision_v0.parallel_env(arena_size=arena_size, tile_size=tile_size)  # unused: fine
+    swarm_decision_v0.parallel_env(floor="tiles", arena_size=4.0, tile_size=0.001)
+
+
 def test_nest_capacity_is_the_limit() -> None:
     env = swarm_decision_v0.parallel_env(n_robots=CAPACITY)
     observations, _ = env.reset(seed=0)

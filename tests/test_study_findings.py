@@ -120,6 +120,12 @@ def test_timeouts_under_a_shorter_limit_do_not_count_as_the_papers_failures() ->
     df["max_cycles"] = 6000  # 600 s: a failed run might have converged within 6000 s
     verdict = next(v for v in check_all(df) if v.key == "honey_bee_dense_short_range")
     assert verdict.verdict == NO_DATA and "shorter than the paper's 6000 s" in verdict.evidence
+    # the same for a Stigmergy run that timed out; a wrong consensus is evidence at any limit
+    slow = df.index[df["label"] == "stigmergy"][:1]
+    df.loc[slow, ["converged", "correct"]] = False
+    assert verdicts(df)["versioned_always_converge"] == NO_DATA
+    df.loc[slow, "converged"] = True
+    assert verdicts(df)["versioned_always_converge"] == FAILS
 
 
 @pytest.mark.parametrize("key", [k for k, *_ in FINDINGS])

@@ -158,12 +158,19 @@ def _versioned_always_converge(df: pd.DataFrame) -> tuple[str, str]:
     if sub.empty:
         return NO_DATA, "needs stigmergy or division_of_labor runs"
     parts = []
-    ok = True
+    failed = censored = 0
     for lab, g in sub.groupby("label"):
-        good = int((g["converged"] & g["correct"]).sum())
-        parts.append(f"{lab}: {good}/{len(g)} converged to the better zone")
-        ok &= good == len(g)
-    return (HOLDS if ok else FAILS), "; ".join(parts)
+        converged = g["converged"].astype(bool)
+        good = int((converged & g["correct"].astype(bool)).sum())
+        # The paper's runs converged within 6000 s; a timeout under a shorter limit
+        # does not say that a run would not have.
+        short = int((~converged & (g["max_cycles"] < PAPER_LIMIT_TICKS)).sum())
+        parts.append(f"{lab}: {good}/{len(g)} converged to the better zone"
+                     + (f" ({short} timed out under a limit shorter than 6000 s)" if short else ""))
+        failed += len(g) - good - short
+        censored += short
+    verdict = FAILS if failed else NO_DATA if censored else HOLDS
+    return verdict, "; ".join(parts)
 
 
 def _dol_lowest(df: pd.DataFrame) -> tuple[str, str]:

@@ -182,6 +182,12 @@ class EnvConfig:
 
     def __post_init__(self) -> None:
         """Validate every field; raise TypeError or ValueError naming it."""
+        # NumPy scalars (a sweep over np.arange, a value read from an array) are
+        # the numbers they hold: store them as Python int / float / bool.
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.generic) and isinstance(value, np.bool_ | np.number):
+                object.__setattr__(self, f.name, value.item())
         _check_int("n_robots", self.n_robots, 1)
         _check_float("comm_range", self.comm_range, 0.0)
         _check_float("rho_a", self.rho_a, 0.0, 1.0)

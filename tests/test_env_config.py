@@ -115,6 +115,25 @@ def test_tile_grid_too_fine_fails_at_construction(arena_size: float, tile_size: 
     swarm_decision_v0.parallel_env(floor="tiles", arena_size=4.0, tile_size=0.001)
 
 
+def test_numpy_scalars_are_accepted_as_the_numbers_they_hold() -> None:
+    env = swarm_decision_v0.parallel_env(
+        n_robots=np.int64(20),
+        comm_range=np.float32(0.4),
+        rho_a=np.float64(0.8),
+        privileged_observations=np.bool_(True),
+    )
+    plain = swarm_decision_v0.parallel_env(
+        n_robots=20, comm_range=float(np.float32(0.4)), rho_a=0.8, privileged_observations=True
+    )
+    assert env.config == plain.config
+    assert type(env.config.n_robots) is int and type(env.config.comm_range) is float
+    assert type(env.config.privileged_observations) is bool
+    with pytest.raises(ValueError, match="n_robots"):
+        swarm_decision_v0.parallel_env(n_robots=np.int64(0))
+    with pytest.raises(TypeError, match="n_robots"):
+        swarm_decision_v0.parallel_env(n_robots=np.float64(20.0))
+
+
 def test_nest_capacity_is_the_limit() -> None:
     env = swarm_decision_v0.parallel_env(n_robots=CAPACITY)
     observations, _ = env.reset(seed=0)

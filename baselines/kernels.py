@@ -26,11 +26,12 @@ import math
 import numpy as np
 from numba import njit
 
-from swarm_decision_env.baselines.primitives import MIN_LIT_SENSORS
-from swarm_decision_env.sensors import SENSOR_ANGLES
-
-_COS = np.cos(SENSOR_ANGLES)
-_SIN = np.sin(SENSOR_ANGLES)
+from swarm_decision_env.baselines.primitives import (
+    clip_goal_angle,
+    ground_sample,
+    light_row,
+    obstacle_row,
+)
 
 NEST = 0
 ZONE_A = 1
@@ -85,42 +86,19 @@ def _heard_zone(obs: np.ndarray, i: int, off: np.ndarray) -> int:
 
 @njit(cache=True, inline="always")
 def _update_light(obs: np.ndarray, i: int, off: np.ndarray, mem: np.ndarray) -> None:
-    lx = 0.0
-    ly = 0.0
-    lit = 0
-    for k in range(8):
-        v = float(obs[i, off[O_LIGHT] + k])
-        if v > 0.0:
-            lit += 1
-        lx += v * _COS[k]
-        ly += v * _SIN[k]
-    norm = math.hypot(lx, ly)
-    if lit > MIN_LIT_SENSORS and norm > 0.0:
-        mem[i, S_LIGHT_X] = lx / norm
-        mem[i, S_LIGHT_Y] = ly / norm
+    o = off[O_LIGHT]
+    mem[i, S_LIGHT_X], mem[i, S_LIGHT_Y] = light_row(
+        obs[i, o : o + 8], mem[i, S_LIGHT_X], mem[i, S_LIGHT_Y]
+    )
 
 
 @njit(cache=True, inline="always")
 def _avoiding(
     obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray
 ) -> tuple[bool, float, float]:
-    # The env's predicate (swarm_decision_env.metrics.avoiding), the same arithmetic in
-    # the same order, so the flags agree bit for bit; returns (flag, obstacle vector).
-    vx = 0.0
-    vy = 0.0
-    nothing = True
-    for k in range(8):
-        v = float(obs[i, off[O_PROX] + k])
-        if v != 0.0:
-            nothing = False
-        vx += v * _COS[k]
-        vy += v * _SIN[k]
-    if nothing:  # nothing in sight: a zero vector, not avoiding (as atan2(0, 0) = 0)
-        return False, 0.0, 0.0
-    vx /= 8.0
-    vy /= 8.0
-    flag = math.hypot(vx, vy) >= par[P_AVOID_LENGTH] or abs(math.atan2(vy, vx)) > par[P_AVOID_ANGLE]
-    return flag, vx, vy
+    # The env's predicate on robot i's proximity row: (flag, obstacle vector).
+    o = off[O_PROX]
+    return obstacle_row(obs[i, o : o + 8], par[P_AVOID_LENGTH], par[P_AVOID_ANGLE])
 
 
 @njit(cache=True, inline="always")
@@ -149,11 +127,7 @@ def _drive(
             gx = sign * mem[i, S_LIGHT_X]
             gy = sign * mem[i, S_LIGHT_Y]
     if par[P_MAX_ANGLE] >= 0.0:
-        # The goal is more than max_angle off straight ahead iff gx < |g| cos(max_angle).
-        length = math.sqrt(gx * gx + gy * gy)
-        if gx < length * par[P_COS_MAX_ANGLE]:
-            gx = length * par[P_COS_MAX_ANGLE]
-            gy = length * par[P_SIN_MAX_ANGLE] if gy >= 0.0 else -length * par[P_SIN_MAX_ANGLE]
+        gx, gy = clip_goal_angle(gx, gy, par[P_COS_MAX_ANGLE], par[P_SIN_MAX_ANGLE])
     out[i, A_MOVE_X] = gx
     out[i, A_MOVE_Y] = gy
 
@@ -169,11 +143,9 @@ def _aggregate(obs: np.ndarray, i: int, off: np.ndarray, key: int) -> float:
 @njit(cache=True, inline="always")
 def _sample(obs: np.ndarray, i: int, off: np.ndarray, imem: np.ndarray, mem: np.ndarray) -> None:
     # Add one ground sample: the mean of the 4 ground sensors.
-    s = 0.0
-    for k in range(4):
-        s += float(obs[i, off[O_GROUND] + k])
+    o = off[O_GROUND]
     imem[i, I_COUNT] += 1
-    mem[i, S_TOTAL] += s / 4.0
+    mem[i, S_TOTAL] += ground_sample(obs[i, o : o + 4])
 
 
 @njit(cache=True, inline="always")

@@ -13,15 +13,18 @@ They are the study's behaviours (its Approach section, DESIGN.md section 4):
   light vector when more than 2 light sensors read non-zero, otherwise keep
   the last light vector.
 - Diffusion (DF): straight ahead at full speed.
-- Sampling: one ground sample per tick, the mean of the 4 ground sensors;
-  the belief is the mean of S_T samples.
+- Sampling: one ground sample per tick, :func:`ground_sample`, the mean of
+  the 4 ground sensors; the belief is the mean of S_T samples.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH, avoiding, obstacle_vector
+import numpy as np
+from numba import njit
+
+from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.sensors import SENSOR_ANGLES
 
@@ -31,9 +34,105 @@ MIN_LIT_SENSORS = 2  # phototaxis trusts the light vector when more sensors than
 FORWARD = np.array([1.0, 0.0])
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    length = np.hypot(v[:, 0], v[:, 1])[:, None]
-    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+# Per-robot behaviours. The strategies' kernels (baselines/kernels.py) call these
+# functions for one robot at a time and the array functions below loop them over
+# robots, so the scripted strategies and the learned modes run the same code.
+
+
+@njit(cache=True, inline="always")
+def obstacle_row(
+    proximity: np.ndarray, length_threshold: float, angle_threshold: float
+) -> tuple[bool, float, float]:
+    """Avoidance predicate and obstacle vector of one robot's 8 proximity readings.
+
+    The env's predicate (:func:`swarm_decision_env.metrics.avoiding`) in the same
+    arithmetic, so the flags agree bit for bit at the default thresholds.
+
+    Returns:
+        (avoiding, vx, vy); nothing in sight gives a zero vector, not avoiding.
+    """
+    vx = 0.0
+    vy = 0.0
+    nothing = True
+    for k in range(8):
+        v = float(proximity[k])
+        if v != 0.0:
+            nothing = False
+        vx += v * _COS[k]
+        vy += v * _SIN[k]
+    if nothing:
+        return False, 0.0, 0.0
+    vx /= 8.0
+    vy /= 8.0
+    flag = math.hypot(vx, vy) >= length_threshold or abs(math.atan2(vy, vx)) > angle_threshold
+    return flag, vx, vy
+
+
+@njit(cache=True, inline="always")
+def light_row(light: np.ndarray, last_x: float, last_y: float) -> tuple[float, float]:
+    """One robot's light direction, a unit vector.
+
+    The summed light vector when more than 2 sensors read > 0, else the last
+    direction (``last_x``, ``last_y``).
+    """
+    lx = 0.0
+    ly = 0.0
+    lit = 0
+    for k in range(8):
+        v = float(light[k])
+        if v > 0.0:
+            lit += 1
+        lx += v * _COS[k]
+        ly += v * _SIN[k]
+    norm = math.hypot(lx, ly)
+    if lit > MIN_LIT_SENSORS and norm > 0.0:
+        return lx / norm, ly / norm
+    return last_x, last_y
+
+
+@njit(cache=True, inline="always")
+def clip_goal_angle(gx: float, gy: float, cos_max: float, sin_max: float) -> tuple[float, float]:
+    """Rotate a goal more than max_angle off straight ahead onto max_angle (same length).
+
+    The goal is wider iff gx < |g| cos(max_angle); it turns to the side of gy
+    (gy >= 0, including -0.0, is the left).
+    """
+    length = math.sqrt(gx * gx + gy * gy)
+    if gx < length * cos_max:
+        return length * cos_max, (length * sin_max if gy >= 0.0 else -length * sin_max)
+    return gx, gy
+
+
+@njit(cache=True, inline="always")
+def ground_sample(ground: np.ndarray) -> float:
+    """One ground sample of one robot: the mean of its 4 ground readings."""
+    s = 0.0
+    for k in range(4):
+        s += float(ground[k])
+    return s / 4.0
+
+
+@njit(cache=True)
+def _avoid_rows(
+    proximity: np.ndarray, goal: np.ndarray, length_threshold: float, angle_threshold: float
+) -> tuple[np.ndarray, np.ndarray]:
+    n = proximity.shape[0]
+    out = np.empty((n, 2))
+    flags = np.empty(n, np.bool_)
+    for i in range(n):
+        flag, vx, vy = obstacle_row(proximity[i], length_threshold, angle_threshold)
+        flags[i] = flag
+        norm = math.hypot(vx, vy)
+        if not flag:
+            out[i, 0] = goal[i, 0]
+            out[i, 1] = goal[i, 1]
+        elif norm > 0.0:
+            out[i, 0] = -vx / norm
+            out[i, 1] = -vy / norm
+        else:
+            out[i, 0] = 0.0
+            out[i, 1] = 0.0
+    return out, flags
 
 
 def avoidance_flags(
@@ -50,14 +149,10 @@ def avoidance_flags(
         angle_threshold: Obstacle-vector angle off straight ahead, in radians,
             beyond which a robot avoids (7.5 deg, the env's predicate). With
             both thresholds at their defaults this is exactly the env's
-            ``avoiding`` info (its own function is called).
+            ``avoiding`` info.
     """
-    if length_threshold == AVOID_LENGTH and angle_threshold == AVOID_ANGLE:
-        return avoiding(proximity)
-    vec = obstacle_vector(proximity)
-    length = np.hypot(vec[..., 0], vec[..., 1])
-    angle = np.arctan2(vec[..., 1], vec[..., 0])
-    return (length >= length_threshold) | (np.abs(angle) > angle_threshold)
+    p = np.asarray(proximity, np.float64)
+    return _avoid_rows(p, np.zeros((p.shape[0], 2)), length_threshold, angle_threshold)[1]
 
 
 def avoid(
@@ -78,9 +173,9 @@ def avoid(
         The goal vectors to drive (avoiding robots steer along minus their
         obstacle vector at full speed) and the avoidance flags, shape (N,).
     """
-    flags = avoidance_flags(proximity, length_threshold, angle_threshold)
-    away = -_unit(obstacle_vector(proximity))
-    return np.where(flags[:, None], away, goal), flags
+    p = np.asarray(proximity, np.float64)
+    g = np.asarray(goal, np.float64)
+    return _avoid_rows(p, g, length_threshold, angle_threshold)
 
 
 def diffusion(n: int) -> np.ndarray:
@@ -100,47 +195,19 @@ class LightTracker:
 
     def update(self, light: np.ndarray) -> np.ndarray:
         """Update from light readings (N, 8); return unit light directions (N, 2)."""
-        vec = np.stack([light @ _COS, light @ _SIN], axis=1)
-        trusted = (np.count_nonzero(light > 0.0, axis=1) > MIN_LIT_SENSORS) & (
-            np.hypot(vec[:, 0], vec[:, 1]) > 0.0
-        )
-        self.last[trusted] = _unit(vec[trusted])
+        _track_light(np.asarray(light, np.float64), self.last)
         return self.last.copy()
+
+
+@njit(cache=True)
+def _track_light(light: np.ndarray, last: np.ndarray) -> None:
+    for i in range(light.shape[0]):
+        last[i, 0], last[i, 1] = light_row(light[i], last[i, 0], last[i, 1])
 
 
 def phototaxis(direction: np.ndarray, toward: np.ndarray) -> np.ndarray:
     """Goal vectors along (``toward`` True) or against the light direction, full speed."""
     return np.where(toward[:, None], direction, -direction)
-
-
-class GroundSampler:
-    """Collects S_T ground samples per robot; a sample is the mean of 4 sensors.
-
-    Args:
-        n: Number of robots.
-        samples: S_T, samples per belief (50 in the study).
-    """
-
-    def __init__(self, n: int, samples: int = 50) -> None:
-        self.samples = samples
-        self.count = np.zeros(n, np.int64)
-        self.total = np.zeros(n, np.float64)
-
-    def add(self, mask: np.ndarray, ground: np.ndarray) -> np.ndarray:
-        """Add one sample for each robot in ``mask``; return who has S_T samples now."""
-        self.count[mask] += 1
-        self.total[mask] += ground[mask].mean(axis=1)
-        return mask & (self.count >= self.samples)
-
-    def belief(self) -> np.ndarray:
-        """Mean sample of each robot (0 where none yet), shape (N,)."""
-        out = np.zeros_like(self.total)
-        return np.divide(self.total, self.count, out=out, where=self.count > 0)
-
-    def clear(self, mask: np.ndarray) -> None:
-        """Forget the samples of the robots in ``mask``."""
-        self.count[mask] = 0
-        self.total[mask] = 0.0
 
 
 def beacon_zone(layout: ObservationLayout, obs: np.ndarray) -> np.ndarray:
@@ -165,13 +232,13 @@ def limit_turn(goal: np.ndarray, max_angle: float) -> np.ndarray:
     Returns:
         The goals, same lengths, angles clipped to [-max_angle, max_angle].
     """
-    angle = np.arctan2(goal[:, 1], goal[:, 0])
-    wide = np.abs(angle) > max_angle
-    if not wide.any():
-        return goal
-    length = np.hypot(goal[:, 0], goal[:, 1])
-    clipped = np.sign(angle) * max_angle
-    out = goal.copy()
-    out[wide, 0] = length[wide] * np.cos(clipped[wide])
-    out[wide, 1] = length[wide] * np.sin(clipped[wide])
+    g = np.asarray(goal, np.float64)
+    return _clip_rows(g, math.cos(max_angle), math.sin(max_angle))
+
+
+@njit(cache=True)
+def _clip_rows(goal: np.ndarray, cos_max: float, sin_max: float) -> np.ndarray:
+    out = np.empty_like(goal)
+    for i in range(goal.shape[0]):
+        out[i, 0], out[i, 1] = clip_goal_angle(goal[i, 0], goal[i, 1], cos_max, sin_max)
     return out

@@ -23,7 +23,7 @@ Khepera could compute on board from its own observation history:
 | opinion | 3 | one-hot of the robot's own declared opinion: undecided, A, B | 0 | 1 |
 
 A ground sample is the mean of the 4 ground sensors, one per tick, as the
-scripted strategies take it (:class:`~swarm_decision_env.baselines.primitives.GroundSampler`);
+scripted strategies take it (:func:`~swarm_decision_env.baselines.primitives.ground_sample`);
 a sample counts for the zone whose beacon the robot hears that tick, and the
 nest's grey floor is never sampled. Nothing here depends on N (counts are
 squashed, not divided by N), so a policy trained at one swarm size runs at

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -159,16 +158,24 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         self.tracker: MetricsTracker | None = None
         self._renderer: Any = None
         self._last: BatchStep | None = None
+        self._observation_spaces: dict[str, spaces.Box] = {}
+        self._action_spaces: dict[str, spaces.Dict] = {}
 
-    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
+    # One space object per agent, as PettingZoo asks, cached on the instance:
+    # functools.cache on a method would keep every env (and its world) alive.
     def observation_space(self, agent: str) -> spaces.Box:
         """Return the observation space of ``agent``."""
-        return self.layout.space()
+        space = self._observation_spaces.get(agent)
+        if space is None:
+            space = self._observation_spaces[agent] = self.layout.space()
+        return space
 
-    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
     def action_space(self, agent: str) -> spaces.Dict:
         """Return the action space of ``agent``."""
-        return action_space(self.config.stigmergy_keys)
+        space = self._action_spaces.get(agent)
+        if space is None:
+            space = self._action_spaces[agent] = action_space(self.config.stigmergy_keys)
+        return space
 
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None

@@ -9,8 +9,10 @@ robot per tick, which costs far more than the env step itself.
 from __future__ import annotations
 
 import functools
+import gc
 import pickle
 import warnings
+import weakref
 
 import numpy as np
 import pytest
@@ -116,3 +118,14 @@ def test_agents_and_spaces() -> None:
     for agent, obs in observations.items():
         assert obs.dtype == np.float32
         assert env.observation_space(agent).contains(obs)
+
+
+def test_a_dropped_env_is_freed_after_its_spaces_were_asked_for() -> None:
+    env = swarm_decision_v0.parallel_env(n_robots=4)
+    env.reset(seed=0)
+    env.observation_space("robot_0")
+    env.action_space("robot_1")
+    ref = weakref.ref(env)
+    del env
+    gc.collect()
+    assert ref() is None  # a method-level cache would pin it, its world and pymunk space

@@ -41,11 +41,19 @@ def make(name: str, **params: Any) -> SwarmPolicy:
     return factory(**params)
 
 
-def _make_learned(**params: Any) -> SwarmPolicy:
-    """Build ``"learned"``: a trained model (``path=...``); torch is imported only here."""
+def _make_learned(
+    path: str, config: str | None = None, deterministic: bool = False
+) -> SwarmPolicy:
+    """Build ``"learned"``: a trained model file; torch is imported only here.
+
+    Args:
+        path: The model file (``model.zip`` of a training run).
+        config: Its training config; by default the ``config.toml`` beside it.
+        deterministic: Act on the network's most likely action instead of sampling.
+    """
     from swarm_decision_env.training.learned import LearnedPolicy
 
-    return LearnedPolicy(**params)
+    return LearnedPolicy(path, config=config, deterministic=deterministic)
 
 
 register("learned", _make_learned)

@@ -200,3 +200,15 @@ def test_maps_flag_copies_spec() -> None:
     on = spec.with_maps(True)
     assert on.maps.enabled and not spec.maps.enabled
     assert [t.key for t in on.tasks()] == [t.key for t in spec.tasks()]
+
+
+
+def test_learned_policy_params_are_checked_before_any_episode(tmp_path: Path) -> None:
+    out = tmp_path / "results"
+    typo = {"policies": [{"name": "learned", "params": {"pth": "model.zip"}}]}
+    with pytest.raises(SpecError, match="pth"):
+        run_sweep(spec_from_dict(typo), out, workers=1, progress=False)
+    missing = {"policies": [{"name": "learned", "params": {"path": str(tmp_path / "no.zip")}}]}
+    with pytest.raises(SpecError, match="not a file"):
+        run_sweep(spec_from_dict(missing), out, workers=1, progress=False)
+    assert not out.exists()

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -87,8 +86,3 @@ class LearnedPolicy(SwarmPolicy):
             actions, _ = self.model.predict(ctrl.features, deterministic=self.deterministic)
             ctrl.decide(actions)
         return ctrl.act()
-
-
-def make_learned(**params: Any) -> LearnedPolicy:
-    """Registry factory of ``"learned"`` (keywords of :class:`LearnedPolicy`)."""
-    return LearnedPolicy(**params)

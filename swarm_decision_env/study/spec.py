@@ -321,6 +321,9 @@ def _check_params(pol: PolicyEntry) -> None:
         sig.bind(**dict(pol.params))
     except TypeError as exc:
         raise SpecError(f"policy {pol.display!r}: bad params {dict(pol.params)}: {exc}") from exc
+    path = dict(pol.params).get("path")
+    if isinstance(path, str) and not Path(path).is_file():
+        raise SpecError(f"policy {pol.display!r}: params path={path!r} is not a file")
 
 
 def _validate_maps(maps: MapSpec) -> None:

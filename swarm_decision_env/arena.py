@@ -50,11 +50,13 @@ class Arena:
     def from_config(cls, config: EnvConfig) -> Arena:
         """Build the arena for ``config.arena_size`` (the study: 4 m)."""
         half = config.arena_size / 2.0
-        xs = np.linspace(-half + 0.2, half - 0.2, BEACONS_PER_ZONE)
+        scale = config.arena_size / 4.0
+        inset = 0.2 * scale  # the study: 0.2 m in from the corners, 0.2 m behind the walls
+        xs = np.linspace(-half + inset, half - inset, BEACONS_PER_ZONE)
         beacons = np.concatenate(
             [
-                np.stack([xs, np.full_like(xs, half + 0.2)], axis=1),
-                np.stack([xs, np.full_like(xs, -half - 0.2)], axis=1),
+                np.stack([xs, np.full_like(xs, half + inset)], axis=1),
+                np.stack([xs, np.full_like(xs, -half - inset)], axis=1),
             ]
         )
         zones = np.array([ZONE_A] * BEACONS_PER_ZONE + [ZONE_B] * BEACONS_PER_ZONE, np.int8)
@@ -64,7 +66,7 @@ class Arena:
             light=np.array([0.0, half - 0.05]),
             beacons=beacons,
             beacon_zone=zones,
-            beacon_range=BEACON_RANGE * config.arena_size / 4.0,
+            beacon_range=BEACON_RANGE * scale,
         )
 
     def zone_of(self, positions: np.ndarray) -> np.ndarray:

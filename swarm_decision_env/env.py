@@ -146,6 +146,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         cfg = self.config
         self.render_mode = cfg.render_mode
         self.possible_agents = [f"robot_{i}" for i in range(cfg.n_robots)]
+        self._agent_index = {a: i for i, a in enumerate(self.possible_agents)}
         self.agents: list[str] = []
         self.layout = ObservationLayout(
             keys=cfg.stigmergy_keys,
@@ -164,18 +165,33 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
     # One space object per agent, as PettingZoo asks, cached on the instance:
     # functools.cache on a method would keep every env (and its world) alive.
     def observation_space(self, agent: str) -> spaces.Box:
-        """Return the observation space of ``agent``."""
+        """Return the observation space of ``agent``.
+
+        Raises:
+            KeyError: If ``agent`` is not one of ``possible_agents``.
+        """
+        self._check_agent(agent)
         space = self._observation_spaces.get(agent)
         if space is None:
             space = self._observation_spaces[agent] = self.layout.space()
         return space
 
     def action_space(self, agent: str) -> spaces.Dict:
-        """Return the action space of ``agent``."""
+        """Return the action space of ``agent``.
+
+        Raises:
+            KeyError: If ``agent`` is not one of ``possible_agents``.
+        """
+        self._check_agent(agent)
         space = self._action_spaces.get(agent)
         if space is None:
             space = self._action_spaces[agent] = action_space(self.config.stigmergy_keys)
         return space
+
+    def _check_agent(self, agent: str) -> None:
+        if agent not in self._agent_index:
+            n = self.config.n_robots
+            raise KeyError(f"unknown agent {agent!r}: agents are robot_0 ... robot_{n - 1}")
 
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None

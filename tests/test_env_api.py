@@ -129,3 +129,11 @@ def test_a_dropped_env_is_freed_after_its_spaces_were_asked_for() -> None:
     del env
     gc.collect()
     assert ref() is None  # a method-level cache would pin it, its world and pymunk space
+
+
+def test_spaces_of_an_unknown_agent_are_a_key_error() -> None:
+    env = swarm_decision_v0.parallel_env(n_robots=3)
+    with pytest.raises(KeyError, match="robot_9"):
+        env.observation_space("robot_9")
+    with pytest.raises(KeyError, match="robot_9"):
+        env.action_space("robot_9")

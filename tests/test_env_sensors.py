@@ -278,3 +278,15 @@ def test_tile_floor_reads_grey_exactly_in_the_nest(tile_size: float) -> None:
     zone = env.world.arena.zone_of(points)
     assert np.all(readings[zone == ZONE_NEST] == GREY)
     assert set(np.unique(readings[zone != ZONE_NEST])) <= {0.0, 1.0}
+
+
+def test_beacons_scale_with_the_arena() -> None:
+    from swarm_decision_env.arena import Arena
+    from swarm_decision_env.config import EnvConfig
+
+    study = Arena.from_config(EnvConfig())
+    big = Arena.from_config(EnvConfig(arena_size=8.0))
+    np.testing.assert_allclose(big.beacons, 2.0 * study.beacons)
+    assert big.beacon_range == pytest.approx(2.0 * study.beacon_range)
+    np.testing.assert_allclose(study.beacons[:5, 1], 2.2)
+    np.testing.assert_allclose(study.beacons[:5, 0], -1.8 + 0.9 * np.arange(5))

@@ -58,6 +58,8 @@ def run_many(
 
     Raises:
         ValueError: If ``workers`` < 1.
+        Exception: The first error an episode raised; the episodes not started
+            yet are cancelled (also when the caller stops iterating early).
     """
     if workers < 1:
         raise ValueError(f"workers={workers!r} is out of range: allowed >= 1")
@@ -70,10 +72,15 @@ def run_many(
                 yield spec, result
             return
         workers = max(1, min(workers, len(specs)))
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers)
+        try:
             futures = {pool.submit(run_spec, spec): spec for spec in specs}
             for future in as_completed(futures):
                 bar.update()
                 yield futures[future], future.result()
+        finally:
+            # An episode that raised, Ctrl-C or a caller that stops iterating:
+            # drop the episodes not started yet instead of running them all first.
+            pool.shutdown(wait=True, cancel_futures=True)
     finally:
         bar.close()

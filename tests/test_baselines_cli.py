@@ -118,3 +118,32 @@ def test_run_bad_option_is_refused_before_the_episode(
     assert main(["run", "--max-cycles", "5", *extra]) == 2
     assert field in capsys.readouterr().err
     assert not (tmp_path / "x.gif").exists()
+
+
+def test_run_many_cancels_the_episodes_not_started_when_one_raises(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # Threads stand in for processes so that the calls can be counted here.
+    import threading
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    from swarm_decision_env.baselines import parallel
+
+    calls: list[int] = []
+    lock = threading.Lock()
+
+    def fake_run_spec(spec: parallel.EpisodeSpec) -> object:
+        with lock:
+            calls.append(spec.seed)
+        if spec.seed == 0:
+            raise RuntimeError("episode 0 failed")
+        time.sleep(0.05)
+        return object()
+
+    monkeypatch.setattr(parallel, "ProcessPoolExecutor", ThreadPoolExecutor)
+    monkeypatch.setattr(parallel, "run_spec", fake_run_spec)
+    specs = [parallel.EpisodeSpec("random", seed=s) for s in range(40)]
+    with pytest.raises(RuntimeError, match="episode 0 failed"):
+        list(parallel.run_many(specs, workers=2, progress=False))
+    assert len(calls) < 10  # without cancelling, all 40 would run before the error surfaced

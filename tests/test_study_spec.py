@@ -60,6 +60,18 @@ def test_config_hash_resolves_defaults_and_is_stable() -> None:
     )
 
 
+def test_config_hash_follows_the_content_of_a_model_file(tmp_path: Path) -> None:
+    model = tmp_path / "model.zip"
+    model.write_bytes(b"first model")
+    params = {"path": str(model)}
+    first = config_hash("learned", params, {"n_robots": 4}, 0)
+    assert first == config_hash("learned", params, {"n_robots": 4}, 0)
+    model.write_bytes(b"retrained model, same path")  # a resumed sweep must not keep old rows
+    assert config_hash("learned", params, {"n_robots": 4}, 0) != first
+    missing = {"path": str(tmp_path / "absent.zip")}
+    assert config_hash("learned", missing, {"n_robots": 4}, 0) != first
+
+
 def test_toml_round_trip(tmp_path: Path) -> None:
     path = tmp_path / "my.toml"
     path.write_text(

@@ -137,6 +137,9 @@ _FLOAT_KEYWORDS = tuple(f.name for f in dataclasses.fields(EnvConfig) if str(f.t
 def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], seed: int) -> str:
     """Return a stable hash of policy, params, the full env keywords and seed.
 
+    A string param that names a file (a learned policy's ``path``) also
+    contributes the file's SHA-256, so a retrained model gets new keys.
+
     The env keywords are resolved against the defaults first, so writing a
     default explicitly gives the same key as leaving it out, and an integer
     given for a float keyword (``comm_range = 1``) counts as that float.
@@ -155,12 +158,43 @@ def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], 
         value = full[name]
         if isinstance(value, int) and not isinstance(value, bool):
             full[name] = float(value)
-    blob = json.dumps(
-        {"policy": policy, "params": _jsonable(params), "env": _jsonable(full), "seed": seed},
-        sort_keys=True,
-        separators=(",", ":"),
-    )
+    record: dict[str, Any] = {
+        "policy": policy, "params": _jsonable(params), "env": _jsonable(full), "seed": seed,
+    }  # fmt: skip
+    files = _file_digests(params)
+    if files:  # only then: the keys of policies without files stay as they were
+        record["files"] = files
+    blob = json.dumps(record, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+_DIGESTS: dict[tuple[str, int, int], str] = {}
+
+
+def _file_digests(params: Mapping[str, Any]) -> dict[str, str]:
+    """Return the SHA-256 of each file a string param names (a model, its config).
+
+    A retrained model written to the same path is a different policy: hashing
+    the path alone would let a resumed sweep keep the old model's rows.
+    Digests are cached per (path, mtime, size) for the process.
+    """
+    out: dict[str, str] = {}
+    for name, value in params.items():
+        if not isinstance(value, str) or not value:
+            continue
+        path = Path(value)
+        try:
+            if not path.is_file():
+                continue
+            stat = path.stat()
+        except OSError:
+            continue
+        cache_key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+        digest = _DIGESTS.get(cache_key)
+        if digest is None:
+            digest = _DIGESTS[cache_key] = hashlib.sha256(path.read_bytes()).hexdigest()
+        out[name] = digest
+    return out
 
 
 def _axes(env: Mapping[str, Any]) -> Iterator[dict[str, Any]]:

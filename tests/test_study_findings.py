@@ -42,7 +42,8 @@ def paper_like(seeds: int = 3) -> pd.DataFrame:
                             "converged": converged,
                             "correct": converged,
                             "convergence_time_s": t if converged else None,
-                            "collision_time_per_robot_s": avoid[label] * u_shape,
+                            "collision_time_per_robot_s": avoid[label] * u_shape
+                            - (50.0 * r if label == "honey_bee" else 0.0),
                             "conflicts_per_robot": c,
                             "error": None,
                         }
@@ -85,6 +86,16 @@ def test_range_findings_follow_the_trend() -> None:
     v = verdicts(df)
     assert v["range_helps_honey_bee"] == FAILS
     assert v["range_raises_stigmergy_conflicts"] == FAILS
+
+
+def test_range_helps_honey_bee_needs_the_avoidance_trend_too() -> None:
+    df = paper_like()
+    hb = df["label"] == "honey_bee"
+    # time still falls with range, avoidance now rises with it
+    df.loc[hb, "collision_time_per_robot_s"] = 100.0 + 50.0 * df.loc[hb, "comm_range"]
+    verdict = next(v for v in check_all(df) if v.key == "range_helps_honey_bee")
+    assert verdict.verdict == FAILS
+    assert "avoidance time per robot" in verdict.evidence
 
 
 def test_flat_time_is_not_u_shaped() -> None:

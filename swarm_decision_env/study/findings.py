@@ -246,6 +246,17 @@ def _range_trend(df: pd.DataFrame, label: str, col: str, n_min: int, lower: bool
     return (HOLDS if 2 * int(better.sum()) > len(better) else FAILS), ev
 
 
+def _range_helps_hb(df: pd.DataFrame) -> tuple[str, str]:
+    # Inference (4): a longer range improves Honey Bee's total time *and* its
+    # time avoiding collisions; both must go the paper's way.
+    checks = [_range_trend(df, HB, "time_s", 0, True, " s"),
+              _range_trend(df, HB, "collision_time_per_robot_s", 0, True, " s")]  # fmt: skip
+    verdicts = {v for v, _ in checks}
+    verdict = FAILS if FAILS in verdicts else HOLDS if verdicts == {HOLDS} else NO_DATA
+    ev = f"convergence time: {checks[0][1]}; avoidance time per robot: {checks[1][1]}"
+    return verdict, ev
+
+
 FINDINGS: list[tuple[str, str, str, Callable[[pd.DataFrame], tuple[str, str]]]] = [
     ("faster_than_honey_bee", "Stigmergy and Division of Labor converge faster than Honey Bee",
      "inference (1), Fig. 3", _faster_than_hb),
@@ -263,9 +274,9 @@ FINDINGS: list[tuple[str, str, str, Callable[[pd.DataFrame], tuple[str, str]]]] 
      "inference (3)", _dol_more_conflicts),
     ("u_shaped_time", "Total time is U-shaped in N, with an optimum near 20-60 robots",
      "Fig. 3 caption", _u_shape),
-    ("range_helps_honey_bee", "A longer radio range shortens Honey Bee's convergence time",
-     "inference (4)",
-     lambda df: _range_trend(df, HB, "time_s", 0, True, " s")),
+    ("range_helps_honey_bee",
+     "A longer radio range shortens Honey Bee's convergence time and its time avoiding collisions",
+     "inference (4)", _range_helps_hb),
     ("range_raises_stigmergy_conflicts",
      "A longer radio range raises Stigmergy conflicts for N > 60",
      "inference (4)",

@@ -33,7 +33,7 @@ class EpisodeResult:
         bytes_per_robot: Radio bytes sent / N.
         ticks: Ticks simulated.
         wall_time_s: Wall-clock seconds of the episode.
-        env_kwargs: The env keywords used.
+        env_kwargs: Every env keyword of the episode, defaults resolved.
     """
 
     policy: str
@@ -114,5 +114,5 @@ def run_episode(
         bytes_per_robot=ep["bytes_per_robot"],
         ticks=ep["ticks"],
         wall_time_s=wall,
-        env_kwargs=env.config.as_kwargs() if not env_kwargs else dict(env_kwargs),
+        env_kwargs=env.config.as_kwargs(),
     )

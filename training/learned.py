@@ -37,6 +37,11 @@ class LearnedPolicy(SwarmPolicy):
             declaring the same zone on the first tick (see docs/training.md,
             pitfalls). Sampling, seeded by the episode seed, breaks the
             symmetry as it did in training.
+
+    Process-wide side effects (torch keeps both globally): the constructor
+    sets torch's CPU thread count to the run's ``torch_threads``, and
+    ``reset(seed=s)`` seeds torch's global generator, the one SB3's
+    ``predict`` samples from, which is what makes a seeded episode repeat.
     """
 
     name = "learned"

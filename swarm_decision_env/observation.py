@@ -30,8 +30,39 @@ from numba import njit
 STIG_TIMESTAMP_BOUND = float(2**31)
 
 
+class FieldLayout:
+    """Named fields laid out one after another in a flat vector.
+
+    Subclasses define ``sizes``: field name to width, in vector order.
+    """
+
+    @property
+    def sizes(self) -> dict[str, int]:
+        """Field name to width, in vector order."""
+        raise NotImplementedError
+
+    @property
+    def slices(self) -> dict[str, slice]:
+        """Field name to slice of the vector."""
+        out: dict[str, slice] = {}
+        start = 0
+        for name, size in self.sizes.items():
+            out[name] = slice(start, start + size)
+            start += size
+        return out
+
+    @property
+    def size(self) -> int:
+        """Length of the vector."""
+        return sum(self.sizes.values())
+
+    def field(self, vectors: np.ndarray, name: str) -> np.ndarray:
+        """Return field ``name`` of one vector (D,) or of a stack (N, D)."""
+        return vectors[..., self.slices[name]]
+
+
 @dataclass(frozen=True)
-class ObservationLayout:
+class ObservationLayout(FieldLayout):
     """Names and bounds of the observation fields for one configuration.
 
     Attributes:
@@ -63,25 +94,6 @@ class ObservationLayout:
         if self.privileged:
             sizes["privileged"] = 4
         return sizes
-
-    @property
-    def slices(self) -> dict[str, slice]:
-        """Field name to slice of the observation vector."""
-        out: dict[str, slice] = {}
-        start = 0
-        for name, size in self.sizes.items():
-            out[name] = slice(start, start + size)
-            start += size
-        return out
-
-    @property
-    def size(self) -> int:
-        """Length of the observation vector."""
-        return sum(self.sizes.values())
-
-    def field(self, obs: np.ndarray, name: str) -> np.ndarray:
-        """Return field ``name`` of one observation (D,) or of a stack (N, D)."""
-        return obs[..., self.slices[name]]
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Return the documented (low, high) bounds, float32, shape (D,)."""

@@ -39,7 +39,7 @@ from gymnasium import spaces
 
 from swarm_decision_env.baselines.primitives import LightTracker, beacon_zone
 from swarm_decision_env.metrics import avoiding, obstacle_vector
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.observation import FieldLayout, ObservationLayout
 
 AGE_CAP = 600  # ticks (60 s): ages saturate at 1 beyond it
 OBSTACLE_GAIN = 4.0
@@ -48,7 +48,7 @@ ZONES = 2  # the two candidate zones, A and B
 
 
 @dataclass(frozen=True)
-class FeatureLayout:
+class FeatureLayout(FieldLayout):
     """Names and sizes of the feature vector for ``keys`` stigmergy keys.
 
     Attributes:
@@ -76,25 +76,6 @@ class FeatureLayout:
             "stig_value": self.keys,
             "opinion": 3,
         }
-
-    @property
-    def slices(self) -> dict[str, slice]:
-        """Field name to slice of the feature vector."""
-        out: dict[str, slice] = {}
-        start = 0
-        for name, size in self.sizes.items():
-            out[name] = slice(start, start + size)
-            start += size
-        return out
-
-    @property
-    def size(self) -> int:
-        """Length of the feature vector."""
-        return sum(self.sizes.values())
-
-    def field(self, features: np.ndarray, name: str) -> np.ndarray:
-        """Return field ``name`` of one feature vector (F,) or a stack (N, F)."""
-        return features[..., self.slices[name]]
 
     def space(self) -> spaces.Box:
         """The observation space of one robot in the learnable wrapper."""

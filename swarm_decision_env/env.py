@@ -146,7 +146,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         cfg = self.config
         self.render_mode = cfg.render_mode
         self.possible_agents = [f"robot_{i}" for i in range(cfg.n_robots)]
-        self._agent_index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._agent_names = frozenset(self.possible_agents)
         self.agents: list[str] = []
         self.layout = ObservationLayout(
             keys=cfg.stigmergy_keys,
@@ -189,7 +189,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         return space
 
     def _check_agent(self, agent: str) -> None:
-        if agent not in self._agent_index:
+        if agent not in self._agent_names:
             n = self.config.n_robots
             raise KeyError(f"unknown agent {agent!r}: agents are robot_0 ... robot_{n - 1}")
 

@@ -37,6 +37,7 @@ import dataclasses
 import hashlib
 import itertools
 import json
+import stat
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -172,7 +173,7 @@ _DIGESTS: dict[tuple[str, int, int], str] = {}
 
 
 def _file_digests(params: Mapping[str, Any]) -> dict[str, str]:
-    """Return the SHA-256 of each file a string param names (a model, its config).
+    """Return the SHA-256 of each file a string param names (a model, a config).
 
     A retrained model written to the same path is a different policy: hashing
     the path alone would let a resumed sweep keep the old model's rows.
@@ -184,12 +185,12 @@ def _file_digests(params: Mapping[str, Any]) -> dict[str, str]:
             continue
         path = Path(value)
         try:
-            if not path.is_file():
-                continue
-            stat = path.stat()
-        except OSError:
+            info = path.stat()
+        except (OSError, ValueError):  # not a file name: the string alone is hashed
             continue
-        cache_key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+        if not stat.S_ISREG(info.st_mode):
+            continue
+        cache_key = (str(path.resolve()), info.st_mtime_ns, info.st_size)
         digest = _DIGESTS.get(cache_key)
         if digest is None:
             digest = _DIGESTS[cache_key] = hashlib.sha256(path.read_bytes()).hexdigest()

@@ -1,32 +1,31 @@
 """Division of Labor: fixed samplers in each zone, networkers in the nest.
 
-The study's structured strategy (its Approach, "Division of Labor"; DESIGN.md
-section 4). Roles follow the id: id % 3 == 0 samples zone A, == 1 samples
-zone B, == 2 is a networker.
+The study's structured strategy (its Approach, "Division of Labor"), tick by
+tick as its Buzz script. Roles follow the id: id % 3 == 0 samples zone A,
+== 1 samples zone B, == 2 is a networker.
 
 | role | state | behaviour | leaves when | to |
 | --- | --- | --- | --- | --- |
 | sampler | GO_TO_ZONE | PT (A) / !PT (B) + CA | it hears its zone's beacon | SAMPLE |
-| sampler | SAMPLE | DF + CA in the zone, sampling (1) | never | - |
-| networker | NETWORK | DF + CA in the nest (2) | never | - |
+| sampler | SAMPLE | DF + CA in the zone, sampling (1) | it loses the beacon (3) | GO_TO_ZONE |
+| networker | NETWORK | DF + CA in the nest, reading (2) | it hears a beacon (3) | GO_TO_ZONE |
+| networker | GO_TO_ZONE | taxis away from that zone + CA | it hears no beacon | NETWORK |
 
-(1) One sample per tick while it hears its zone's beacon (taxis back if it
-drifts out); every S_T samples: put the update, get both keys, opinion.
-(2) Steers back if it drifts into a zone; every tick: get both keys, opinion.
+(1) One sample per tick. Every S_T samples, with b their mean: the sampler's
+own running estimate x (0 at first, kept by the sampler, not read from the
+replica) becomes x + w (b - x) with w = 0.9 and is put to its zone's key (key
+0 zone A, key 1 zone B); it gets both keys, and its opinion becomes its own
+zone if x is at least the other key's value (the replica's, or the last one
+read; 0.0 while unknown), else the other zone.
+(2) Every tick: get both keys, opinion = the zone of the larger aggregate
+(a tie keeps the opinion; undecided until one aggregate is larger).
+(3) On that tick the robot drives its previous goal again (no ``goto``).
 
-A sampler's update is x <- x + w (belief - x), with x its replica's value
-of its own zone's key (key 0 zone A, key 1 zone B; 0.0 while unknown) and
-w = 0.9, put to that key. The opinion is the zone of the larger aggregate
-(ties keep the opinion; undecided until one aggregate is larger).
-
-A networker that drifts out of the nest (it hears a beacon) steers back with
-antiphototaxis from zone A and phototaxis from zone B until it hears none,
-then diffuses again.
-
-The reference's first put of every sampler writes 0.0 (its belief variable
-starts at 0 and is put before the first S_T samples are averaged);
-``first_put_zero=True`` reproduces that, by default the first put is the
-update from the first S_T samples.
+Two bugs of the script are quirks (:mod:`swarm_decision_env.quirks`):
+``first_put_zero=True``: the update is skipped while the sampler's replica
+does not know its own key yet, so a first put then writes 0.0 (the script's
+x stays 0 until the key is known); ``networker_tie_reset=True``: a networker
+that reads two equal aggregates resets its opinion to undecided.
 """
 
 from __future__ import annotations
@@ -65,14 +64,18 @@ class DivisionOfLabor(ZoneCyclePolicy):
             (the study: ("A", "B", "nest")).
         networker_read_every: A networker gets both aggregates (queues QUERYs)
             every this many ticks (1: "constantly keeps track").
-        first_put_zero: Reproduce the reference's first put of 0.0.
+        first_put_zero: The script's bug: no update while the own key is
+            unknown locally (a first put of 0.0).
+        networker_tie_reset: The script's bug: a networker's tie resets its
+            opinion to undecided.
         diffusion_speed: Diffusion speed, fraction of max speed (1.0).
         taxis_speed: Phototaxis speed, fraction of max speed (1.0).
         avoidance_speed: Collision-avoidance speed, fraction of max speed (1.0).
         avoid_length: Avoidance threshold on the obstacle-vector length (0.10).
         avoid_angle_deg: Avoidance threshold on its angle, degrees (7.5).
-        max_goal_angle_deg: Turn limit of the goal vectors, degrees (89; None
-            for none), a workaround of the env's hard-turn overshoot.
+        max_goal_angle_deg: Turn limit of the goal vectors, degrees (None, as
+            the script: no limit).
+        creep_speed: Speed (fraction of max) before any valid light reading (0.1).
 
     Attributes:
         opinion: Declared opinion per robot (0 undecided, 1 A, 2 B).
@@ -88,16 +91,19 @@ class DivisionOfLabor(ZoneCyclePolicy):
         roles: Sequence[str] = ("A", "B", "nest"),
         networker_read_every: int = 1,
         first_put_zero: bool = False,
+        networker_tie_reset: bool = False,
         diffusion_speed: float = 1.0,
         taxis_speed: float = 1.0,
         avoidance_speed: float = 1.0,
         avoid_length: float = AVOID_LENGTH,
         avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
-        max_goal_angle_deg: float | None = 89.0,
+        max_goal_angle_deg: float | None = None,
+        creep_speed: float = 0.1,
     ) -> None:
         check_range("weight", weight, 0.0, 1.0)
         check_int("networker_read_every", networker_read_every, 1)
         check_bool("first_put_zero", first_put_zero)
+        check_bool("networker_tie_reset", networker_tie_reset)
         roles = tuple(roles)
         if not roles or any(r not in _ROLE_ZONE for r in roles):
             raise ValueError(
@@ -107,6 +113,7 @@ class DivisionOfLabor(ZoneCyclePolicy):
         self.roles = roles
         self.networker_read_every = networker_read_every
         self.first_put_zero = bool(first_put_zero)
+        self.networker_tie_reset = bool(networker_tie_reset)
         super().__init__(
             samples,
             diffusion_speed,
@@ -115,6 +122,7 @@ class DivisionOfLabor(ZoneCyclePolicy):
             avoid_length,
             avoid_angle_deg,
             max_goal_angle_deg,
+            creep_speed,
         )
 
     def _allocate(self, n: int) -> None:
@@ -128,6 +136,7 @@ class DivisionOfLabor(ZoneCyclePolicy):
         par[K.P_WEIGHT] = self.weight
         par[K.P_READ_EVERY] = self.networker_read_every
         par[K.P_FIRST_PUT_ZERO] = float(self.first_put_zero)
+        par[K.P_TIE_RESET] = float(self.networker_tie_reset)
         return par
 
     def reset(

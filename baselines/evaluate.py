@@ -66,7 +66,9 @@ def run_episode(
     """Run one episode and return its metrics.
 
     Args:
-        policy: A policy, or a name for :func:`swarm_decision_env.baselines.make`.
+        policy: A policy, or a name for :func:`swarm_decision_env.baselines.make`;
+            a named strategy gets the env's active policy quirks (``profile``,
+            ``quirks``) as its flags unless ``policy_params`` set them.
         seed: Seeds the env (placement, floor, packet loss) and the policy.
         policy_params: Constructor keywords when ``policy`` is a name.
         on_step: Called with every tick's :class:`BatchStep` (e.g. a recorder of
@@ -81,16 +83,18 @@ def run_episode(
         TypeError: If ``policy_params`` come with a built policy, or ``env``
             with env keywords.
     """
-    from swarm_decision_env.baselines.registry import make
+    from swarm_decision_env.baselines.registry import make, quirk_params
 
-    if isinstance(policy, str):
-        policy = make(policy, **dict(policy_params or {}))
-    elif policy_params:
+    if not isinstance(policy, str) and policy_params:
         raise TypeError("policy_params apply to a policy name only: the policy is already built")
     if env is None:
         env = SwarmDecisionEnv(**env_kwargs)
     elif env_kwargs:
         raise TypeError("pass either env or env keywords, not both")
+    if isinstance(policy, str):
+        params = quirk_params(policy, env.config.active_quirks)
+        params.update(policy_params or {})
+        policy = make(policy, **params)
     start = time.perf_counter()
     step = env.reset_batch(seed=seed)
     policy.reset(env.possible_agents, env.layout, seed=seed)

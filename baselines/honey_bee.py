@@ -1,21 +1,26 @@
 """Honey Bee: sample a zone, advertise the belief in the nest for a time proportional to it.
 
-The study's positive-modulation strategy (its Approach, "Honey Bee"; DESIGN.md
-section 4). Even ids start assigned to zone A, odd ids to B. Each robot goes
-to its zone, samples S_T ground readings, returns to the nest and there,
-while diffusing, broadcasts {belief, zone tag} every tick for
-W_T = 100 * belief ticks. During the last 40 % of W_T it listens; at the end
-it compares the mean belief heard for zone A with that for zone B (its own
-belief counted for its own zone; a zone nobody was heard for counts 0.0) and
-switches zone if the other zone's mean is larger (ties keep). Then again.
+The study's positive-modulation strategy (its Approach, "Honey Bee"), tick by
+tick as its Buzz script. Even ids start assigned to zone A, odd ids to B. Each
+robot goes to its zone, samples S_T ground readings, returns to the nest and
+there, while diffusing, broadcasts {belief, zone sampled} every tick. Its
+timer counts the ticks as a decision maker (frozen while it steers back out
+of a zone it drifted into); from timer int(100 b) - int(40 b) + 1 on it
+listens (what it hears from the next tick on, also while steering back), and
+at timer int(100 b) + 1 it compares the mean belief heard for zone A with that
+for zone B (its own belief counted for its own zone; a zone nobody was heard
+for counts 0.0) and goes to the zone of the larger (ties keep the zone
+sampled). Then again.
 
 The radio observation summarises each tick: ``radio_count`` (senders heard,
-per zone tag, each at most once) and ``radio_mean`` (their mean belief). The
-reference keeps the latest belief of each neighbour over the listen window
-and averages those; we add up count * mean and count over the window's ticks,
-so a neighbour heard for k ticks weighs k times. A robot's belief does not
-change while it broadcasts, so both means average the same values and differ
-only in weighting: ours leans to neighbours that stayed close longer.
+per zone tag, each at most once a tick) and ``radio_mean`` (their mean
+belief). The script keeps the first belief of each distinct neighbour over
+the listen window and averages those; we add up count * mean and count over
+the window's ticks, so a neighbour heard for k ticks weighs k times. A robot's
+belief does not change while it broadcasts and the beliefs carried under one
+tag are estimates of the same zone, so both means average nearly the same
+values: they differ only in weighting, ours leaning to neighbours that stayed
+close longer.
 """
 
 from __future__ import annotations
@@ -33,21 +38,22 @@ class HoneyBee(TravelCyclePolicy):
 
     Args:
         samples: S_T, ground samples per belief (50).
-        wait_per_belief: W_T = round(wait_per_belief * belief) ticks, at least
-            1 (100: the study's "W_T proportional to the belief").
-        listen_fraction: Listen during this last fraction of W_T (0.4).
+        wait_per_belief: The decision comes at timer int(wait_per_belief *
+            belief) + 1 (100: the study's "W_T proportional to the belief").
+        listen_fraction: Listen over the last int(wait_per_belief *
+            listen_fraction * belief) ticks before it (0.4).
         diffusion_speed: Diffusion speed, fraction of max speed (1.0).
         taxis_speed: Phototaxis speed, fraction of max speed (1.0).
         avoidance_speed: Collision-avoidance speed, fraction of max speed (1.0).
         avoid_length: Avoidance threshold on the obstacle-vector length (0.10).
         avoid_angle_deg: Avoidance threshold on its angle, degrees (7.5).
-        max_goal_angle_deg: Turn limit of the goal vectors, degrees (89; None
-            for none), a workaround of the env's hard-turn overshoot.
+        max_goal_angle_deg: Turn limit of the goal vectors, degrees (None, as
+            the script: no limit).
+        creep_speed: Speed (fraction of max) before any valid light reading (0.1).
 
     Attributes:
         heard_sum: Per robot, sum of beliefs heard in the listen window, columns A, B.
         heard_count: Per robot, number of (sender, tick) heard, columns A, B.
-        listen_from: Per robot, the wait tick after which it listens.
     """
 
     name = "honey_bee"
@@ -63,12 +69,15 @@ class HoneyBee(TravelCyclePolicy):
         avoidance_speed: float = 1.0,
         avoid_length: float = AVOID_LENGTH,
         avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
-        max_goal_angle_deg: float | None = 89.0,
+        max_goal_angle_deg: float | None = None,
+        creep_speed: float = 0.1,
     ) -> None:
         check_range("wait_per_belief", wait_per_belief, 0.0, 1e6)
         check_range("listen_fraction", listen_fraction, 0.0, 1.0)
         self.wait_per_belief = float(wait_per_belief)
         self.listen_fraction = float(listen_fraction)
+        # The script's int(40 b): 100 * 0.4 rounded so that float noise cannot shift it.
+        self.listen_per_belief = round(self.wait_per_belief * self.listen_fraction, 9)
         super().__init__(
             samples,
             diffusion_speed,
@@ -77,4 +86,5 @@ class HoneyBee(TravelCyclePolicy):
             avoid_length,
             avoid_angle_deg,
             max_goal_angle_deg,
+            creep_speed,
         )

@@ -5,18 +5,21 @@ int64 one and a float64 one, columns ``I_*`` and ``S_*``), the parameters in
 one float64 vector (``P_*``); packing keeps the call's dispatch cheap. The
 kernels read one observation row per robot and that robot's memory row only,
 and write that robot's action row only (the loop body never reads another row:
-each robot's action depends on its own observation history alone). The
-behaviours are those of :mod:`swarm_decision_env.baselines.primitives`,
-written per robot so that a tick costs one compiled call:
+each robot's action depends on its own observation history alone).
 
-- collision avoidance: the env's predicate (the same arithmetic as
-  :func:`swarm_decision_env.metrics.avoiding`, so a strategy's avoidance
-  counter agrees with the env's ``avoiding`` info), then steer along minus
-  the obstacle vector;
-- phototaxis / antiphototaxis with the "more than 2 lit sensors, else the last
-  light vector" memory;
-- diffusion: straight ahead;
-- the goal-angle limit of :func:`~swarm_decision_env.baselines.primitives.limit_turn`.
+The kernels follow the study's Buzz scripts tick by tick (``docs/baselines.md``
+has the state tables). The motion calls are the scripts':
+
+- ``explore``: collision avoidance (the env's predicate, the same arithmetic
+  as :func:`swarm_decision_env.metrics.avoiding`, so a strategy's avoidance
+  counter agrees with the env's ``avoiding`` info), else straight ahead;
+- ``follow(sign)``: collision avoidance, else phototaxis (sign +1) or
+  antiphototaxis (-1) along the summed light vector when more than 2 light
+  sensors read non-zero, remembering that goal (in the robot's own frame, sign
+  included); with too few lit sensors the remembered goal is driven as it is,
+  and a robot that never had one creeps straight ahead at ``creep_speed``;
+- ``hold``: the ticks on which a script changes group without calling ``goto``
+  drive the previous tick's goal again (the wheels keep their command).
 """
 
 from __future__ import annotations
@@ -29,8 +32,8 @@ from numba import njit
 from swarm_decision_env.baselines.primitives import (
     clip_goal_angle,
     ground_sample,
-    light_row,
     obstacle_row,
+    taxis_row,
 )
 
 NEST = 0
@@ -52,17 +55,18 @@ MODE_STIGMERGY = 1
 
 # Per-robot integer memory: columns of the (N, I_COLUMNS) int64 array.
 I_ZONE, I_STATE, I_COUNT, I_TIMER, I_WAIT, I_LISTEN, I_CYCLES, I_AVOID = range(8)
-I_PUTS, I_TICKS, I_HELD = range(8, 11)
-I_COLUMNS = 11
+I_PUTS, I_TICKS, I_HELD, I_TAG, I_LISTENING, I_UPDATED = range(8, 14)
+I_COLUMNS = 14
 # Per-robot float memory: columns of the (N, S_COLUMNS) float64 array.
 S_TOTAL, S_BELIEF, S_LIGHT_X, S_LIGHT_Y, S_SUM_A, S_SUM_B, S_COUNT_A, S_COUNT_B = range(8)
-S_COLUMNS = 8
+S_GOAL_X, S_GOAL_Y, S_OWN, S_OTHER = range(8, 12)
+S_COLUMNS = 12
 # Parameters: entries of the float64 parameter vector.
-(P_SAMPLES, P_WAIT_PER_BELIEF, P_LISTEN_FRACTION, P_WAIT_FIXED, P_UPDATE_TICK, P_WEIGHT,
+(P_SAMPLES, P_WAIT_PER_BELIEF, P_LISTEN_PER_BELIEF, P_WAIT_FIXED, P_UPDATE_TICK, P_WEIGHT,
  P_TIE_NO_GROUP, P_DIFFUSION_SPEED, P_TAXIS_SPEED, P_AVOIDANCE_SPEED, P_MAX_ANGLE,
  P_AVOID_LENGTH, P_AVOID_ANGLE, P_MODE, P_READ_EVERY, P_FIRST_PUT_ZERO,
- P_COS_MAX_ANGLE, P_SIN_MAX_ANGLE) = range(18)  # fmt: skip
-P_COUNT = 18
+ P_COS_MAX_ANGLE, P_SIN_MAX_ANGLE, P_CREEP_SPEED, P_TIE_RESET) = range(20)  # fmt: skip
+P_COUNT = 20
 # Columns of the (N, 3 + K) float64 action output: move x, move y, belief, then
 # put_value[K]; broadcast tags, put / get masks and opinions have arrays of their own.
 A_MOVE_X, A_MOVE_Y, A_BELIEF, A_VALUE = range(4)
@@ -85,51 +89,88 @@ def _heard_zone(obs: np.ndarray, i: int, off: np.ndarray) -> int:
 
 
 @njit(cache=True, inline="always")
-def _update_light(obs: np.ndarray, i: int, off: np.ndarray, mem: np.ndarray) -> None:
-    o = off[O_LIGHT]
-    mem[i, S_LIGHT_X], mem[i, S_LIGHT_Y] = light_row(
-        obs[i, o : o + 8], mem[i, S_LIGHT_X], mem[i, S_LIGHT_Y]
-    )
+def _set_goal(i: int, gx: float, gy: float, par: np.ndarray, mem: np.ndarray,
+              out: np.ndarray) -> None:  # fmt: skip
+    # The tick's goal; remembered for a later ``hold``.
+    if par[P_MAX_ANGLE] >= 0.0:
+        gx, gy = clip_goal_angle(gx, gy, par[P_COS_MAX_ANGLE], par[P_SIN_MAX_ANGLE])
+    mem[i, S_GOAL_X] = gx
+    mem[i, S_GOAL_Y] = gy
+    out[i, A_MOVE_X] = gx
+    out[i, A_MOVE_Y] = gy
 
 
 @njit(cache=True, inline="always")
-def _avoiding(
-    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray
-) -> tuple[bool, float, float]:
-    # The env's predicate on robot i's proximity row: (flag, obstacle vector).
+def _avoid(
+    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, mem: np.ndarray,
+    imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
+) -> bool:  # fmt: skip
+    # The env's avoidance predicate on robot i's proximity row; if it holds, steer
+    # along minus the obstacle vector and count the tick.
     o = off[O_PROX]
-    return obstacle_row(obs[i, o : o + 8], par[P_AVOID_LENGTH], par[P_AVOID_ANGLE])
-
-
-@njit(cache=True, inline="always")
-def _drive(
-    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, to_zone: bool, zone: int,
-    here: int, mem: np.ndarray, imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
-) -> None:  # fmt: skip
-    flag, ox, oy = _avoiding(obs, i, off, par)
+    flag, ox, oy = obstacle_row(obs[i, o : o + 8], par[P_AVOID_LENGTH], par[P_AVOID_ANGLE])
     avoid_now[i] = flag
     if flag:
         imem[i, I_AVOID] += 1
         norm = math.hypot(ox, oy)
         speed = par[P_AVOIDANCE_SPEED]
-        gx = -ox / norm * speed if norm > 0.0 else 0.0
-        gy = -oy / norm * speed if norm > 0.0 else 0.0
+        _set_goal(i, -ox / norm * speed, -oy / norm * speed, par, mem, out)
+    return flag
+
+
+@njit(cache=True, inline="always")
+def _explore(
+    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, mem: np.ndarray,
+    imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
+) -> None:  # fmt: skip
+    # The scripts' explore_avoid: avoidance, else straight ahead.
+    if not _avoid(obs, i, off, par, mem, imem, out, avoid_now):
+        _set_goal(i, par[P_DIFFUSION_SPEED], 0.0, par, mem, out)
+
+
+@njit(cache=True, inline="always")
+def _follow(
+    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, sign: float, mem: np.ndarray,
+    imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
+) -> None:  # fmt: skip
+    # The scripts' follow_avoid(sign): avoidance, else (anti)phototaxis with memory.
+    if _avoid(obs, i, off, par, mem, imem, out, avoid_now):
+        return
+    o = off[O_LIGHT]
+    ok, gx, gy = taxis_row(obs[i, o : o + 8], sign * par[P_TAXIS_SPEED])
+    if ok:
+        mem[i, S_LIGHT_X] = gx
+        mem[i, S_LIGHT_Y] = gy
+    elif mem[i, S_LIGHT_X] != 0.0 or mem[i, S_LIGHT_Y] != 0.0:
+        gx = mem[i, S_LIGHT_X]
+        gy = mem[i, S_LIGHT_Y]
     else:
-        arrived = here == zone if to_zone else here == NEST
-        if arrived:
-            gx = par[P_DIFFUSION_SPEED]
-            gy = 0.0
-        else:
-            # Zone A lies towards the light: go there with phototaxis, to B against it;
-            # back to the nest: from A against the light, from B towards it.
-            toward = (zone == ZONE_A) if to_zone else (here == ZONE_B)
-            sign = par[P_TAXIS_SPEED] if toward else -par[P_TAXIS_SPEED]
-            gx = sign * mem[i, S_LIGHT_X]
-            gy = sign * mem[i, S_LIGHT_Y]
-    if par[P_MAX_ANGLE] >= 0.0:
-        gx, gy = clip_goal_angle(gx, gy, par[P_COS_MAX_ANGLE], par[P_SIN_MAX_ANGLE])
-    out[i, A_MOVE_X] = gx
-    out[i, A_MOVE_Y] = gy
+        gx = par[P_CREEP_SPEED]
+        gy = 0.0
+    _set_goal(i, gx, gy, par, mem, out)
+
+
+@njit(cache=True, inline="always")
+def _hold(
+    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, mem: np.ndarray,
+    imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
+) -> None:  # fmt: skip
+    # A tick without a goto: the previous goal again. The avoidance flag and
+    # counter still follow the env's predicate, so they keep matching its
+    # ``avoiding`` info (the scripts' own counter skips these few ticks).
+    o = off[O_PROX]
+    flag = obstacle_row(obs[i, o : o + 8], par[P_AVOID_LENGTH], par[P_AVOID_ANGLE])[0]
+    avoid_now[i] = flag
+    if flag:
+        imem[i, I_AVOID] += 1
+    out[i, A_MOVE_X] = mem[i, S_GOAL_X]
+    out[i, A_MOVE_Y] = mem[i, S_GOAL_Y]
+
+
+@njit(cache=True, inline="always")
+def _taxis_sign(zone: int) -> float:
+    # Zone A lies towards the light (phototaxis), zone B away from it.
+    return 1.0 if zone == ZONE_A else -1.0
 
 
 @njit(cache=True, inline="always")
@@ -138,6 +179,11 @@ def _aggregate(obs: np.ndarray, i: int, off: np.ndarray, key: int) -> float:
     if obs[i, off[O_KNOWN] + key] > 0.5:
         return float(obs[i, off[O_VALUE] + key])
     return 0.0
+
+
+@njit(cache=True, inline="always")
+def _known(obs: np.ndarray, i: int, off: np.ndarray, key: int) -> bool:
+    return obs[i, off[O_KNOWN] + key] > 0.5
 
 
 @njit(cache=True, inline="always")
@@ -160,22 +206,63 @@ def _clear_row(
         get[i, k] = False
 
 
+@njit(cache=True, inline="always")
+def _listen(obs: np.ndarray, i: int, off: np.ndarray, mem: np.ndarray) -> None:
+    # Add this tick's broadcasts (sent last tick) to the listen window's sums.
+    for tag in range(2):
+        heard = float(obs[i, off[O_RCOUNT] + tag])
+        mem[i, S_COUNT_A + tag] += heard
+        mem[i, S_SUM_A + tag] += heard * float(obs[i, off[O_RMEAN] + tag])
+
+
+@njit(cache=True, inline="always")
+def _honey_bee_decision(i: int, imem: np.ndarray, mem: np.ndarray) -> None:
+    # Compare the mean belief heard per zone (own belief counted for its zone);
+    # switch if the other zone's is larger, keep the zone sampled on a tie.
+    z = imem[i, I_TAG]
+    belief = mem[i, S_BELIEF]
+    own_a = 1.0 if z == ZONE_A else 0.0
+    own_b = 1.0 if z == ZONE_B else 0.0
+    ca = mem[i, S_COUNT_A] + own_a
+    cb = mem[i, S_COUNT_B] + own_b
+    ma = (mem[i, S_SUM_A] + own_a * belief) / ca if ca > 0 else 0.0
+    mb = (mem[i, S_SUM_B] + own_b * belief) / cb if cb > 0 else 0.0
+    if ma > mb:
+        imem[i, I_ZONE] = ZONE_A
+    elif mb > ma:
+        imem[i, I_ZONE] = ZONE_B
+    else:
+        imem[i, I_ZONE] = z
+    for c in range(S_SUM_A, S_COUNT_B + 1):
+        mem[i, c] = 0.0
+
+
 @njit(cache=True)
 def travel_cycle_step(
     obs: np.ndarray, off: np.ndarray, par: np.ndarray, keys: int,
     imem: np.ndarray, mem: np.ndarray, out: np.ndarray, bc: np.ndarray, put: np.ndarray,
     get: np.ndarray, opinion: np.ndarray, avoid_now: np.ndarray,
 ) -> None:  # fmt: skip
-    """Advance the go / sample / return / wait cycle of every robot by one tick.
+    """Advance the follow / explore / nest / decide cycle of every robot by one tick.
 
-    ``par[P_MODE]`` picks the wait: Honey Bee (W_T = round(wait_per_belief *
-    belief) ticks broadcasting {belief, zone}, listening in the last
-    listen_fraction, deciding on the mean beliefs heard) or Stigmergy
-    (W_T = wait_fixed, put x + weight (belief - x) at ``update_tick``, follow
-    the larger aggregate). ``imem`` / ``mem`` are the robots' memories (one
-    row each); the action rows go to ``out`` (move, belief, put values),
-    ``bc``, ``put``, ``get``, ``opinion``, and ``avoid_now`` gets the tick's
-    avoidance flags.
+    The scripts' groups: GO_TO_ZONE (followers: taxis to the assigned zone,
+    leave on hearing its beacon), SAMPLE (explorers: diffuse and take one
+    sample a tick while the zone's beacon is heard, back to following if it is
+    lost; after S_T samples the belief is their mean), RETURN (nesters: taxis
+    away from the zone heard; on the first tick with no beacon they become
+    decision makers) and WAIT (decision makers: the timer counts up first, they
+    diffuse, and one who hears a beacon is a nester again with its timer kept).
+
+    ``par[P_MODE]`` picks the decision makers' job. Honey Bee: broadcast
+    {belief, zone sampled} every tick; from timer int(wait_per_belief * b) -
+    int(listen_per_belief * b) + 1 on, listen (what is heard from the next tick
+    on, nesting included); at timer int(wait_per_belief * b) + 1 compare the
+    mean beliefs heard per zone. Stigmergy: at timer ``update_tick`` + 1 get the
+    own zone's aggregate x and put x + weight (b - x); at timer ``wait_fixed`` +
+    1 get both and follow the larger. ``imem`` / ``mem`` are the robots'
+    memories (one row each); the action rows go to ``out`` (move, belief, put
+    values), ``bc``, ``put``, ``get``, ``opinion``, and ``avoid_now`` gets the
+    tick's avoidance flags.
     """
     n = obs.shape[0]
     honey_bee = int(par[P_MODE]) == MODE_HONEY_BEE
@@ -185,64 +272,63 @@ def travel_cycle_step(
     value0 = A_VALUE
     for i in range(n):
         here = _heard_zone(obs, i, off)
-        _update_light(obs, i, off, mem)
         _clear_row(out, bc, put, get, i)
+        if imem[i, I_LISTENING] == 1:
+            _listen(obs, i, off, mem)
         z = imem[i, I_ZONE]
-        if imem[i, I_STATE] == GO_TO_ZONE and here == z:
-            imem[i, I_STATE] = SAMPLE
-        if imem[i, I_STATE] == SAMPLE and here == z:
-            _sample(obs, i, off, imem, mem)
-            if imem[i, I_COUNT] >= samples:
-                mem[i, S_BELIEF] = mem[i, S_TOTAL] / imem[i, I_COUNT]
-                imem[i, I_COUNT] = 0
-                mem[i, S_TOTAL] = 0.0
-                imem[i, I_STATE] = RETURN
-        if imem[i, I_STATE] == RETURN and here == NEST:
-            imem[i, I_STATE] = WAIT
-            imem[i, I_TIMER] = 0
-            if honey_bee:
-                w = max(int(np.rint(par[P_WAIT_PER_BELIEF] * mem[i, S_BELIEF])), 1)
-                imem[i, I_WAIT] = w
-                imem[i, I_LISTEN] = w - int(np.rint(par[P_LISTEN_FRACTION] * w))
-                for c in range(S_SUM_A, S_COUNT_B + 1):
-                    mem[i, c] = 0.0
+        state = imem[i, I_STATE]
+        if state == GO_TO_ZONE:
+            _follow(obs, i, off, par, _taxis_sign(z), mem, imem, out, avoid_now)
+            if here == z:
+                imem[i, I_STATE] = SAMPLE
+        elif state == SAMPLE:
+            if here == z:
+                _explore(obs, i, off, par, mem, imem, out, avoid_now)
+                _sample(obs, i, off, imem, mem)
+                if imem[i, I_COUNT] >= samples:
+                    mem[i, S_BELIEF] = mem[i, S_TOTAL] / imem[i, I_COUNT]
+                    imem[i, I_TAG] = z
+                    imem[i, I_COUNT] = 0
+                    mem[i, S_TOTAL] = 0.0
+                    imem[i, I_STATE] = RETURN
             else:
-                imem[i, I_WAIT] = wait_fixed
-        if imem[i, I_STATE] == WAIT:
+                imem[i, I_STATE] = GO_TO_ZONE
+                _hold(obs, i, off, par, mem, imem, out, avoid_now)
+        elif state == RETURN:
+            if here == NEST:
+                imem[i, I_STATE] = WAIT
+                _hold(obs, i, off, par, mem, imem, out, avoid_now)
+            else:
+                # Away from the zone heard: from A against the light, from B towards it.
+                _follow(obs, i, off, par, -_taxis_sign(here), mem, imem, out, avoid_now)
+        elif state == WAIT:
+            imem[i, I_TIMER] += 1
             t = imem[i, I_TIMER]
-            finished = t >= imem[i, I_WAIT]
+            _explore(obs, i, off, par, mem, imem, out, avoid_now)
+            if here != NEST:
+                imem[i, I_STATE] = RETURN  # the rest of the tick still runs
             belief = mem[i, S_BELIEF]
+            decided = False
             if honey_bee:
-                # Listen in the last L ticks: wait ticks W_T - L < t <= W_T read the
-                # broadcasts sent in ticks W_T - L .. W_T - 1 (an observation holds
-                # what was heard during the previous tick).
-                if t > imem[i, I_LISTEN]:
-                    for tag in range(2):
-                        heard = float(obs[i, off[O_RCOUNT] + tag])
-                        mem[i, S_COUNT_A + tag] += heard
-                        mem[i, S_SUM_A + tag] += heard * float(obs[i, off[O_RMEAN] + tag])
-                if not finished:
-                    bc[i] = z
-                    out[i, A_BELIEF] = belief
-                else:
-                    own_a = 1.0 if z == ZONE_A else 0.0
-                    own_b = 1.0 if z == ZONE_B else 0.0
-                    ca = mem[i, S_COUNT_A] + own_a
-                    cb = mem[i, S_COUNT_B] + own_b
-                    ma = (mem[i, S_SUM_A] + own_a * belief) / ca if ca > 0 else 0.0
-                    mb = (mem[i, S_SUM_B] + own_b * belief) / cb if cb > 0 else 0.0
-                    if z == ZONE_A and mb > ma:
-                        imem[i, I_ZONE] = ZONE_B
-                    elif z == ZONE_B and ma > mb:
-                        imem[i, I_ZONE] = ZONE_A
+                w = int(par[P_WAIT_PER_BELIEF] * belief)
+                listen = w - int(par[P_LISTEN_PER_BELIEF] * belief)
+                bc[i] = imem[i, I_TAG]
+                out[i, A_BELIEF] = belief
+                if t > listen:
+                    imem[i, I_LISTENING] = 1
+                if t > w:
+                    _honey_bee_decision(i, imem, mem)
+                    imem[i, I_LISTENING] = 0
+                    decided = True
             else:
-                if not finished and t == update_tick and z != NEST:
+                if t > update_tick and imem[i, I_UPDATED] == 0 and z != NEST:
                     key = KEY_A if z == ZONE_A else KEY_B
                     x = _aggregate(obs, i, off, key)
                     get[i, key] = True
                     put[i, key] = True
                     out[i, value0 + key] = x + par[P_WEIGHT] * (belief - x)
-                if finished:
+                    imem[i, I_UPDATED] = 1
+                if t > wait_fixed:
                     get[i, KEY_A] = True
                     get[i, KEY_B] = True
                     agg_a = _aggregate(obs, i, off, KEY_A)
@@ -253,18 +339,15 @@ def travel_cycle_step(
                         imem[i, I_ZONE] = ZONE_A
                     elif agg_b > agg_a:
                         imem[i, I_ZONE] = ZONE_B
-            if finished:
+                    imem[i, I_UPDATED] = 0
+                    decided = True
+            if decided:
                 imem[i, I_CYCLES] += 1
+                imem[i, I_TIMER] = 0
                 if imem[i, I_ZONE] == NEST:  # in no group (tie bug flag): wait again
-                    imem[i, I_TIMER] = 0
-                    imem[i, I_WAIT] = wait_fixed
+                    imem[i, I_STATE] = WAIT
                 else:
                     imem[i, I_STATE] = GO_TO_ZONE
-            else:
-                imem[i, I_TIMER] += 1
-        state = imem[i, I_STATE]
-        to_zone = state == GO_TO_ZONE or state == SAMPLE
-        _drive(obs, i, off, par, to_zone, imem[i, I_ZONE], here, mem, imem, out, avoid_now)
         opinion[i] = imem[i, I_ZONE]
 
 
@@ -274,52 +357,86 @@ def division_of_labor_step(
     imem: np.ndarray, mem: np.ndarray, out: np.ndarray, bc: np.ndarray, put: np.ndarray,
     get: np.ndarray, opinion: np.ndarray, avoid_now: np.ndarray,
 ) -> None:  # fmt: skip
-    """Advance every sampler and networker of Division of Labor by one tick."""
+    """Advance every sampler and networker of Division of Labor by one tick.
+
+    Samplers follow their zone's taxis until they hear its beacon, then
+    diffuse there taking one sample a tick (back to following if the beacon is
+    lost). At every S_T-th sample, with b the batch mean: the sampler's own
+    running estimate x (0 at first) becomes x + weight (b - x) and is put to
+    its zone's key; its opinion becomes its own zone if x is at least the other
+    key's value (the replica's, or the last one read), else the other zone.
+    With ``first_put_zero`` the update is skipped while the replica does not
+    know the own key yet, so a first put then writes 0.0. Networkers diffuse in
+    the nest and every ``read_every`` ticks get both keys and hold the zone of
+    the larger (a tie keeps the opinion, or with ``networker_tie_reset``
+    resets it to undecided); one that hears a beacon follows the taxis back to
+    the nest, reading nothing until it hears none.
+    """
     n = obs.shape[0]
     samples = int(par[P_SAMPLES])
     read_every = int(par[P_READ_EVERY])
     first_put_zero = par[P_FIRST_PUT_ZERO] > 0.0
+    tie_reset = par[P_TIE_RESET] > 0.0
     value0 = A_VALUE
     for i in range(n):
         here = _heard_zone(obs, i, off)
-        _update_light(obs, i, off, mem)
         _clear_row(out, bc, put, get, i)
         z = imem[i, I_ZONE]
-        agg_a = _aggregate(obs, i, off, KEY_A)
-        agg_b = _aggregate(obs, i, off, KEY_B)
-        reading = False
-        if imem[i, I_STATE] == GO_TO_ZONE and here == z:
-            imem[i, I_STATE] = SAMPLE
-        if imem[i, I_STATE] == SAMPLE and here == z:
-            _sample(obs, i, off, imem, mem)
-            if imem[i, I_COUNT] >= samples:
-                belief = mem[i, S_TOTAL] / imem[i, I_COUNT]
-                mem[i, S_BELIEF] = belief
-                imem[i, I_COUNT] = 0
-                mem[i, S_TOTAL] = 0.0
-                key = KEY_A if z == ZONE_A else KEY_B
-                x = agg_a if key == KEY_A else agg_b
-                value = x + par[P_WEIGHT] * (belief - x)
-                if first_put_zero and imem[i, I_PUTS] == 0:
-                    value = 0.0
-                put[i, key] = True
-                out[i, value0 + key] = value
-                imem[i, I_PUTS] += 1
-                if key == KEY_A:  # the own replica holds the new value after the put
-                    agg_a = value
-                else:
-                    agg_b = value
-                reading = True
-        if imem[i, I_STATE] == NETWORK and imem[i, I_TICKS] % read_every == 0:
-            reading = True
-        if reading:
-            get[i, KEY_A] = True
-            get[i, KEY_B] = True
-            if agg_a > agg_b:
-                imem[i, I_HELD] = ZONE_A
-            elif agg_b > agg_a:
-                imem[i, I_HELD] = ZONE_B
-        imem[i, I_TICKS] += 1
-        to_zone = imem[i, I_STATE] != NETWORK
-        _drive(obs, i, off, par, to_zone, z, here, mem, imem, out, avoid_now)
+        state = imem[i, I_STATE]
+        if state == GO_TO_ZONE:
+            if z == NEST:  # a networker steering back from a zone
+                _follow(obs, i, off, par, -_taxis_sign(imem[i, I_TAG]), mem, imem, out,
+                        avoid_now)  # fmt: skip
+                if here == NEST:
+                    imem[i, I_STATE] = NETWORK
+            else:
+                _follow(obs, i, off, par, _taxis_sign(z), mem, imem, out, avoid_now)
+                if here == z:
+                    imem[i, I_STATE] = SAMPLE
+        elif state == SAMPLE:
+            if here == z:
+                _explore(obs, i, off, par, mem, imem, out, avoid_now)
+                _sample(obs, i, off, imem, mem)
+                if imem[i, I_COUNT] >= samples:
+                    belief = mem[i, S_TOTAL] / imem[i, I_COUNT]
+                    mem[i, S_BELIEF] = belief
+                    imem[i, I_COUNT] = 0
+                    mem[i, S_TOTAL] = 0.0
+                    key = KEY_A if z == ZONE_A else KEY_B
+                    other = KEY_B if key == KEY_A else KEY_A
+                    if not (first_put_zero and not _known(obs, i, off, key)):
+                        mem[i, S_OWN] += par[P_WEIGHT] * (belief - mem[i, S_OWN])
+                    put[i, key] = True
+                    out[i, value0 + key] = mem[i, S_OWN]
+                    imem[i, I_PUTS] += 1
+                    get[i, key] = True
+                    get[i, other] = True
+                    if _known(obs, i, off, other):
+                        mem[i, S_OTHER] = _aggregate(obs, i, off, other)
+                    if mem[i, S_OWN] >= mem[i, S_OTHER]:
+                        imem[i, I_HELD] = z
+                    else:
+                        imem[i, I_HELD] = ZONE_B if z == ZONE_A else ZONE_A
+            else:
+                imem[i, I_STATE] = GO_TO_ZONE
+                _hold(obs, i, off, par, mem, imem, out, avoid_now)
+        else:  # NETWORK
+            if here != NEST:
+                imem[i, I_STATE] = GO_TO_ZONE
+                imem[i, I_TAG] = here
+                _hold(obs, i, off, par, mem, imem, out, avoid_now)
+            else:
+                _explore(obs, i, off, par, mem, imem, out, avoid_now)
+                if imem[i, I_TICKS] % read_every == 0:
+                    get[i, KEY_A] = True
+                    get[i, KEY_B] = True
+                    agg_a = _aggregate(obs, i, off, KEY_A)
+                    agg_b = _aggregate(obs, i, off, KEY_B)
+                    if agg_a > agg_b:
+                        imem[i, I_HELD] = ZONE_A
+                    elif agg_b > agg_a:
+                        imem[i, I_HELD] = ZONE_B
+                    elif tie_reset:
+                        imem[i, I_HELD] = NEST
+                imem[i, I_TICKS] += 1
         opinion[i] = imem[i, I_HELD]

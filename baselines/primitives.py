@@ -11,7 +11,9 @@ They are the study's behaviours (its Approach section, DESIGN.md section 4):
   so a strategy's avoidance counter and the env's ``avoiding`` info agree.
 - Phototaxis (PT) / antiphototaxis (!PT): steer along (against) the summed
   light vector when more than 2 light sensors read non-zero, otherwise keep
-  the last light vector.
+  the last light vector (:func:`taxis_row` is the scripts' version, which
+  remembers the signed goal; :class:`LightTracker` the learned modes', which
+  remembers the direction).
 - Diffusion (DF): straight ahead at full speed.
 - Sampling: one ground sample per tick, :func:`ground_sample`, the mean of
   the 4 ground sensors; the belief is the mean of S_T samples.
@@ -88,6 +90,33 @@ def light_row(light: np.ndarray, last_x: float, last_y: float) -> tuple[float, f
     if lit > MIN_LIT_SENSORS and norm > 0.0:
         return lx / norm, ly / norm
     return last_x, last_y
+
+
+@njit(cache=True, inline="always")
+def taxis_row(light: np.ndarray, speed: float) -> tuple[bool, float, float]:
+    """One robot's (anti)phototaxis goal from its 8 light readings, as the scripts do.
+
+    Args:
+        light: The robot's light readings.
+        speed: Signed speed: > 0 towards the light, < 0 away from it.
+
+    Returns:
+        (valid, gx, gy): valid when more than 2 sensors read > 0; the goal is
+        the summed light vector scaled to ``speed``, (0, 0) when not valid.
+    """
+    lx = 0.0
+    ly = 0.0
+    lit = 0
+    for k in range(8):
+        v = float(light[k])
+        if v > 0.0:
+            lit += 1
+        lx += v * _COS[k]
+        ly += v * _SIN[k]
+    norm = math.hypot(lx, ly)
+    if lit > MIN_LIT_SENSORS and norm > 0.0:
+        return True, lx / norm * speed, ly / norm * speed
+    return False, 0.0, 0.0
 
 
 @njit(cache=True, inline="always")

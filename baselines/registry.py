@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import inspect
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from swarm_decision_env.baselines.division_of_labor import DivisionOfLabor
 from swarm_decision_env.baselines.honey_bee import HoneyBee
 from swarm_decision_env.baselines.policy import RandomPolicy, SwarmPolicy
 from swarm_decision_env.baselines.stigmergy import Stigmergy
+from swarm_decision_env.quirks import POLICY_QUIRKS
 
 _REGISTRY: dict[str, Callable[..., SwarmPolicy]] = {
     "random": RandomPolicy,
@@ -28,17 +30,37 @@ def names() -> list[str]:
     return sorted(_REGISTRY)
 
 
+def quirk_params(name: str, quirks: Iterable[str]) -> dict[str, bool]:
+    """The constructor flags that turn on the policy quirks among ``quirks``.
+
+    A policy quirk is a keyword of the strategies that have the bug (e.g.
+    ``first_put_zero`` of Division of Labor); a strategy without it ignores it.
+
+    Raises:
+        ValueError: If no policy has that name.
+    """
+    factory = _factory(name)
+    try:
+        accepted = inspect.signature(factory).parameters
+    except (TypeError, ValueError):
+        return {}
+    return {q: True for q in sorted(set(quirks) & POLICY_QUIRKS) if q in accepted}
+
+
+def _factory(name: str) -> Callable[..., SwarmPolicy]:
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        raise ValueError(f"unknown policy {name!r}; known policies: {names()}") from None
+
+
 def make(name: str, **params: Any) -> SwarmPolicy:
     """Build the policy registered as ``name`` with constructor keywords ``params``.
 
     Raises:
         ValueError: If no policy has that name.
     """
-    try:
-        factory = _REGISTRY[name]
-    except KeyError:
-        raise ValueError(f"unknown policy {name!r}; known policies: {names()}") from None
-    return factory(**params)
+    return _factory(name)(**params)
 
 
 def _make_learned(

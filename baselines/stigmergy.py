@@ -1,22 +1,23 @@
 """Stigmergy: the Honey Bee cycle with the aggregates kept in the virtual stigmergy.
 
-The study's versioned-communication strategy (its Approach, "Stigmergy";
-DESIGN.md section 4). The cycle is Honey Bee's (go to the assigned zone,
-sample S_T, return to the nest) but the nest wait is a fixed W_T = 50 ticks
-and nothing is broadcast. At wait tick 45 a robot reads its own zone's
-aggregate x from its stigmergy replica (key 0 holds zone A's, key 1 zone B's;
-the read is a ``get``, which queues a QUERY) and puts
-x + w (belief - x) with w = 0.9. At the end of W_T it gets both aggregates and
-follows the larger (ties keep its zone).
+The study's versioned-communication strategy (its Approach, "Stigmergy"),
+tick by tick as its Buzz script. The cycle is Honey Bee's (go to the assigned
+zone, sample S_T, return to the nest, a decision makers' timer frozen while
+steering back out of a zone) but the wait is fixed and nothing is broadcast.
+At timer 46 (``update_tick`` + 1) a robot reads its own zone's aggregate x
+from its stigmergy replica (key 0 holds zone A's, key 1 zone B's; the read is
+a ``get``, which queues a QUERY) and puts x + w (belief - x) with w = 0.9. At
+timer 51 (``wait_ticks`` + 1) it gets both aggregates and follows the larger
+(ties keep its zone).
 
-An aggregate the replica does not hold yet reads 0.0, as the reference's
-``stigmergy.get`` of a missing key does (``nil`` compared as 0.0).
+An aggregate the replica does not hold yet reads 0.0, as the script's
+``stigmergy.get`` of a missing key does (``nil`` replaced by 0.0).
 
-The reference's decision is two strict comparisons (A larger -> A, B larger
--> B), so a tie leaves the robot in no group; ``tie_leaves_no_group=True``
-reproduces that: the robot declares no opinion, stays in the nest and decides
-again every W_T ticks until the aggregates differ. By default a tie keeps the
-robot's zone.
+The script's decision is two strict comparisons (A larger -> A, B larger ->
+B), so a tie leaves the robot in no group; ``tie_leaves_no_group=True``
+approximates that: the robot declares no opinion, stays in the nest and
+decides again every W_T ticks until the aggregates differ (the script's robot
+stays in no group for good). By default a tie keeps the robot's zone.
 """
 
 from __future__ import annotations
@@ -34,9 +35,9 @@ class Stigmergy(TravelCyclePolicy):
 
     Args:
         samples: S_T, ground samples per belief (50).
-        wait_ticks: W_T, the fixed nest wait in ticks (50).
-        update_tick: Wait tick at which the own zone's aggregate is read and
-            updated (45).
+        wait_ticks: W_T: the decision comes at timer wait_ticks + 1 (50).
+        update_tick: The own zone's aggregate is read and updated at timer
+            update_tick + 1 (45: the script's timer 46).
         weight: w in x <- x + w (belief - x) (0.9).
         tie_leaves_no_group: Reproduce the reference's tie bug (see the module
             docstring); False keeps the zone on a tie.
@@ -45,8 +46,9 @@ class Stigmergy(TravelCyclePolicy):
         avoidance_speed: Collision-avoidance speed, fraction of max speed (1.0).
         avoid_length: Avoidance threshold on the obstacle-vector length (0.10).
         avoid_angle_deg: Avoidance threshold on its angle, degrees (7.5).
-        max_goal_angle_deg: Turn limit of the goal vectors, degrees (89; None
-            for none), a workaround of the env's hard-turn overshoot.
+        max_goal_angle_deg: Turn limit of the goal vectors, degrees (None, as
+            the script: no limit).
+        creep_speed: Speed (fraction of max) before any valid light reading (0.1).
     """
 
     name = "stigmergy"
@@ -64,7 +66,8 @@ class Stigmergy(TravelCyclePolicy):
         avoidance_speed: float = 1.0,
         avoid_length: float = AVOID_LENGTH,
         avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
-        max_goal_angle_deg: float | None = 89.0,
+        max_goal_angle_deg: float | None = None,
+        creep_speed: float = 0.1,
     ) -> None:
         check_int("wait_ticks", wait_ticks, 1)
         check_int("update_tick", update_tick, 0)
@@ -87,4 +90,5 @@ class Stigmergy(TravelCyclePolicy):
             avoid_length,
             avoid_angle_deg,
             max_goal_angle_deg,
+            creep_speed,
         )

@@ -2,20 +2,20 @@
 
 Each robot runs the same state machine (the paper's Fig. 1, left and middle):
 
-| state | behaviour | leaves when | to |
+| state (script group) | behaviour | leaves when | to |
 | --- | --- | --- | --- |
-| GO_TO_ZONE | PT (zone A) / !PT (zone B) + CA | it hears its zone's beacon | SAMPLE |
-| SAMPLE | DF + CA, sampling (1) | S_T samples taken | RETURN |
-| RETURN | the opposite taxis + CA | it hears no beacon (nest) | WAIT |
-| WAIT | DF + CA in the nest (2), messaging | W_T ticks passed | GO_TO_ZONE |
+| GO_TO_ZONE (followers) | PT (zone A) / !PT (zone B) + CA | it hears its zone's beacon | SAMPLE |
+| SAMPLE (exploration) | DF + CA, one sample a tick | S_T samples taken | RETURN |
+| | | it hears no beacon of its zone (1) | GO_TO_ZONE |
+| RETURN (nesters) | taxis away from the zone heard + CA | it hears no beacon (1) | WAIT |
+| WAIT (decision makers) | timer + 1, DF + CA, messaging | the decision (2) | GO_TO_ZONE |
+| | | it hears a beacon (timer kept) | RETURN |
 
-(1) One ground sample per tick while it hears its zone's beacon (taxis back
-if it drifts out). (2) Taxis back if it drifts into a zone. At the end of
-WAIT the robot decides which zone to go to next.
+(1) On that tick the robot drives its previous goal again (the script calls no
+``goto``). (2) Honey Bee at timer int(100 b) + 1, Stigmergy at 51.
 
-Subclasses set the wait: Honey Bee broadcasts and listens for a W_T that
-grows with the belief, Stigmergy waits a fixed W_T and puts at tick 45. The
-tick itself is one call of
+Subclasses set the wait: Honey Bee broadcasts every tick and listens over the
+last int(40 b) ticks, Stigmergy puts at timer 46. The tick itself is one call of
 :func:`~swarm_decision_env.baselines.kernels.travel_cycle_step`. The declared
 opinion is the assigned zone.
 """
@@ -52,15 +52,14 @@ class TravelCyclePolicy(ZoneCyclePolicy):
     motion and sampling arguments.
 
     Attributes:
-        timer: Wait ticks elapsed in the current WAIT, per robot.
-        wait_length: The current W_T of each robot, in ticks.
+        timer: Decision-maker ticks counted in the current wait, per robot.
         cycles: Completed decisions per robot.
     """
 
     mode = MODE_HONEY_BEE
     # The wait's parameters, set by the subclasses.
     wait_per_belief = 100.0
-    listen_fraction = 0.4
+    listen_per_belief = 40.0
     wait_ticks_fixed = 50
     update_tick = 45
     weight = 0.9
@@ -69,8 +68,6 @@ class TravelCyclePolicy(ZoneCyclePolicy):
     def _allocate(self, n: int) -> None:
         super()._allocate(n)
         self.timer = self._imem[:, K.I_TIMER]
-        self.wait_length = self._imem[:, K.I_WAIT]
-        self.listen_from = self._imem[:, K.I_LISTEN]
         self.cycles = self._imem[:, K.I_CYCLES]
         self.heard_sum = self._mem[:, K.S_SUM_A : K.S_SUM_B + 1]
         self.heard_count = self._mem[:, K.S_COUNT_A : K.S_COUNT_B + 1]
@@ -79,7 +76,7 @@ class TravelCyclePolicy(ZoneCyclePolicy):
         par = super()._parameters()
         par[K.P_MODE] = self.mode
         par[K.P_WAIT_PER_BELIEF] = self.wait_per_belief
-        par[K.P_LISTEN_FRACTION] = self.listen_fraction
+        par[K.P_LISTEN_PER_BELIEF] = self.listen_per_belief
         par[K.P_WAIT_FIXED] = self.wait_ticks_fixed
         par[K.P_UPDATE_TICK] = self.update_tick
         par[K.P_WEIGHT] = self.weight

@@ -1,7 +1,7 @@
 """Shared machinery of the three strategies: motion between the zones and sampling.
 
-Every strategy of the study is built from the same behaviours (DESIGN.md
-section 4): go to a zone with phototaxis (zone A, under the light) or
+Every strategy of the study is built from the same behaviours (the study's
+Approach section): go to a zone with phototaxis (zone A, under the light) or
 antiphototaxis (zone B), diffuse there while collecting S_T ground samples,
 go back to the nest with the opposite taxis, and diffuse in the nest. A robot
 knows where it is only from the beacons: no beacon heard means the nest.
@@ -53,11 +53,13 @@ class ZoneCyclePolicy(SwarmPolicy):
             beyond which a robot avoids (7.5, the env's predicate). Change
             either threshold and the policy's avoidance counter no longer
             matches the env's ``avoiding`` info (which keeps the study's).
+        creep_speed: Speed, as a fraction of the max speed, at which a robot
+            that has never had a valid light reading creeps straight ahead when
+            it should follow the light (0.1: the scripts' 5 cm/s).
         max_goal_angle_deg: Goals further than this off straight ahead are
-            rotated onto it (89 deg), so the env never hard-turns; None drives
-            the raw goals. A workaround: at the env's 0.5 m/s a hard turn spins
-            54 deg per tick and oscillates forever around a goal that stays put
-            (see :func:`~swarm_decision_env.baselines.primitives.limit_turn`).
+            rotated onto it; None (default, as the scripts) drives the raw
+            goals, hard turns included (see
+            :func:`~swarm_decision_env.baselines.primitives.limit_turn`).
 
     Attributes:
         avoid_ticks: Per robot, the ticks in which it applied collision
@@ -73,7 +75,8 @@ class ZoneCyclePolicy(SwarmPolicy):
         avoidance_speed: float = 1.0,
         avoid_length: float = AVOID_LENGTH,
         avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
-        max_goal_angle_deg: float | None = 89.0,
+        max_goal_angle_deg: float | None = None,
+        creep_speed: float = 0.1,
     ) -> None:
         super().__init__()
         check_int("samples", samples, 1)
@@ -81,6 +84,7 @@ class ZoneCyclePolicy(SwarmPolicy):
             ("diffusion_speed", diffusion_speed),
             ("taxis_speed", taxis_speed),
             ("avoidance_speed", avoidance_speed),
+            ("creep_speed", creep_speed),
         ):
             check_fraction(name, value)
         check_range("avoid_length", avoid_length, 0.0, 1.0)
@@ -89,6 +93,7 @@ class ZoneCyclePolicy(SwarmPolicy):
         self.diffusion_speed = float(diffusion_speed)
         self.taxis_speed = float(taxis_speed)
         self.avoidance_speed = float(avoidance_speed)
+        self.creep_speed = float(creep_speed)
         self.avoid_length = float(avoid_length)
         self.avoid_angle = (
             AVOID_ANGLE
@@ -105,14 +110,14 @@ class ZoneCyclePolicy(SwarmPolicy):
         # kernels' packed layout); the named attributes are views of columns.
         self._imem = np.zeros((n, K.I_COLUMNS), np.int64)
         self._mem = np.zeros((n, K.S_COLUMNS), np.float64)
-        self._mem[:, K.S_LIGHT_X] = 1.0  # no light seen yet: straight ahead
+        # No light goal remembered yet (0, 0): the robot creeps straight ahead.
         self.zone = self._imem[:, K.I_ZONE]
         self.state = self._imem[:, K.I_STATE]
         self.sample_count = self._imem[:, K.I_COUNT]
         self.avoid_ticks = self._imem[:, K.I_AVOID]
         self.sample_total = self._mem[:, K.S_TOTAL]
         self.belief = self._mem[:, K.S_BELIEF]
-        self.light_direction = self._mem[:, K.S_LIGHT_X : K.S_LIGHT_Y + 1]
+        self.light_goal = self._mem[:, K.S_LIGHT_X : K.S_LIGHT_Y + 1]
         self.last_avoiding = np.zeros(n, np.bool_)
 
     def _parameters(self) -> np.ndarray:
@@ -122,6 +127,7 @@ class ZoneCyclePolicy(SwarmPolicy):
         par[K.P_DIFFUSION_SPEED] = self.diffusion_speed
         par[K.P_TAXIS_SPEED] = self.taxis_speed
         par[K.P_AVOIDANCE_SPEED] = self.avoidance_speed
+        par[K.P_CREEP_SPEED] = self.creep_speed
         par[K.P_AVOID_LENGTH] = self.avoid_length
         par[K.P_AVOID_ANGLE] = self.avoid_angle
         if self.max_goal_angle_deg is None:

@@ -21,6 +21,7 @@ ZONE_A = 1
 ZONE_B = 2
 ZONE_NAMES = ("nest", "A", "B")
 
+WALL_THICKNESS = 0.05  # the study's wall boxes, centred on +-half
 BEACON_RANGE = 1.2
 BEACONS_PER_ZONE = 5
 GREY = 0.5  # ground reading on the nest floor: neither white (1) nor black (0)
@@ -31,7 +32,8 @@ class Arena:
     """Geometry of one arena.
 
     Attributes:
-        half: Half the side of the square arena (walls at +-half).
+        half: Half the side of the square arena (the walls, boxes 0.05 m thick,
+            are centred on +-half: see :attr:`wall_face`).
         zone_edge: |y| beyond which a point is in zone A (y > 0) or B (y < 0).
         light: Position (x, y) of the light, above zone A.
         beacons: Beacon positions, shape (2 * 5, 2); rows 0-4 zone A, 5-9 zone B.
@@ -68,6 +70,11 @@ class Arena:
             beacon_zone=zones,
             beacon_range=BEACON_RANGE * scale,
         )
+
+    @property
+    def wall_face(self) -> float:
+        """|x| or |y| of the walls' inner faces: the boxes are centred on +-half."""
+        return self.half - WALL_THICKNESS / 2.0
 
     def zone_of(self, positions: np.ndarray) -> np.ndarray:
         """Return the ground-truth zone (ZONE_NEST / ZONE_A / ZONE_B) of each point.

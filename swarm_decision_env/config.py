@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from swarm_decision_env.quirks import resolve_quirks
+
 FLOOR_MODELS = ("bernoulli", "tiles")
 PLACEMENTS = ("uniform", "normal")
 CONFLICT_HANDLERS = ("max_value", "min_value")
@@ -152,6 +154,12 @@ class EnvConfig:
             and ablations only.
         render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
         render_radio_links: Draw a line between robots within radio range.
+        profile: ``"default"`` (the study's scripts on a correct simulator) or
+            ``"study"`` (every quirk of the study's stack on, to reproduce its
+            published numbers); see :mod:`swarm_decision_env.quirks`.
+        quirks: Explicit quirk names (a tuple, any subset of
+            :data:`swarm_decision_env.quirks.QUIRKS`) replacing the profile's set;
+            None (default) takes the profile's.
     """
 
     n_robots: int = 20
@@ -179,6 +187,8 @@ class EnvConfig:
     privileged_observations: bool = False
     render_mode: str | None = None
     render_radio_links: bool = False
+    profile: str = "default"
+    quirks: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         """Validate every field; raise TypeError or ValueError naming it."""
@@ -233,6 +243,21 @@ class EnvConfig:
         if self.render_mode is not None:
             _check_choice("render_mode", self.render_mode, RENDER_MODES)
         _check_bool("render_radio_links", self.render_radio_links)
+        if self.quirks is not None:
+            if isinstance(self.quirks, str) or not isinstance(self.quirks, tuple | list):
+                raise TypeError(
+                    f"quirks must be a tuple of quirk names or None, got "
+                    f"{type(self.quirks).__name__} {self.quirks!r}"
+                )
+            if not all(isinstance(q, str) for q in self.quirks):
+                raise TypeError(f"quirks must hold quirk names (str), got {self.quirks!r}")
+            object.__setattr__(self, "quirks", tuple(sorted(set(self.quirks))))
+        active = resolve_quirks(self.profile, self.quirks)
+        if "keep_local_on_equal" in active and not isinstance(self.conflict_handler, str):
+            raise ValueError(
+                "quirks: 'keep_local_on_equal' changes a built-in conflict handler's ties; "
+                f"it cannot apply to the custom conflict_handler={self.conflict_handler!r}"
+            )
         from swarm_decision_env.placement import nest_capacity
 
         capacity = nest_capacity(self.arena_size)
@@ -264,6 +289,11 @@ class EnvConfig:
     def as_kwargs(self) -> dict[str, Any]:
         """Return the keywords that rebuild this config (for pickling and tables)."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @property
+    def active_quirks(self) -> frozenset[str]:
+        """The quirks in force: the profile's set, or the explicit ``quirks``."""
+        return resolve_quirks(self.profile, self.quirks)
 
     @property
     def ticks_per_second(self) -> int:

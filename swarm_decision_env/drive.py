@@ -1,11 +1,27 @@
-"""Differential drive: goal vectors to wheel speeds, as ARGoS/Buzz ``goto`` does.
+"""Differential drive: goal vectors to wheel speeds, as the Buzz Khepera IV ``goto`` does.
 
-Buzz's ``goto(x, y)`` on a wheeled robot calls ARGoS's
-``SetWheelSpeedsFromVector``: the heading angle of the goal vector picks a
-turning mechanism with hysteresis (no turn below 10 deg; a soft turn is entered
-from "no turn" above 70 deg; a hard turn, wheels opposite at full speed, above
-90 deg), the vector's length (capped at the maximum speed) is the base wheel
-speed. This module is that function, vectorised over robots.
+Buzz's ``goto(x, y)`` on the Khepera IV turns a goal vector in the robot's own
+frame into wheel speeds with a three-state turning mechanism that has
+hysteresis, with the thresholds of the study's configuration (no turn 10 deg,
+soft turn 70 deg, hard turn 90 deg). Each call checks three rules in this
+order, so one call can go from a hard turn through a soft turn to no turn:
+
+1. hard turn -> soft turn when abs(angle) <= 70 deg;
+2. soft turn -> hard turn when abs(angle) > 90 deg, else -> no turn when
+   abs(angle) <= 10 deg;
+3. no turn -> hard turn when abs(angle) > 90 deg, else -> soft turn when
+   abs(angle) > 10 deg.
+
+Speeds, with base = min(length of the goal, max speed):
+
+- no turn: both wheels at base;
+- soft turn: with f = (90 deg - abs(angle)) / 90 deg, the inner wheel at
+  base * f and the outer one at base * (2 - f);
+- hard turn: the inner wheel at -max speed, the outer at +max speed (the
+  robot spins in place).
+
+The inner wheel is the left one for a goal to the left (positive angle).
+This module is that function, vectorised over robots.
 """
 
 from __future__ import annotations
@@ -22,6 +38,24 @@ HARD_TURN = 2
 NO_TURN_ANGLE = math.radians(10.0)
 SOFT_TURN_ANGLE = math.radians(70.0)
 HARD_TURN_ANGLE = math.radians(90.0)
+
+
+@njit(cache=True, inline="always")
+def next_turning(state: int, abs_angle: float) -> int:
+    """The turning mechanism after one call, for a goal ``abs_angle`` rad off ahead."""
+    if state == HARD_TURN and abs_angle <= SOFT_TURN_ANGLE:
+        state = SOFT_TURN
+    if state == SOFT_TURN:
+        if abs_angle > HARD_TURN_ANGLE:
+            state = HARD_TURN
+        elif abs_angle <= NO_TURN_ANGLE:
+            state = NO_TURN
+    if state == NO_TURN:
+        if abs_angle > HARD_TURN_ANGLE:
+            state = HARD_TURN
+        elif abs_angle > NO_TURN_ANGLE:
+            state = SOFT_TURN
+    return state
 
 
 @njit(cache=True)
@@ -46,23 +80,19 @@ def wheel_speeds(
         angle = math.atan2(goal[i, 1], goal[i, 0])
         abs_angle = abs(angle)
         base = min(math.hypot(goal[i, 0], goal[i, 1]), max_speed)
-        if abs_angle <= NO_TURN_ANGLE:
-            turning[i] = NO_TURN
-        elif abs_angle > HARD_TURN_ANGLE:
-            turning[i] = HARD_TURN
-        elif turning[i] == NO_TURN and abs_angle > SOFT_TURN_ANGLE:
-            turning[i] = SOFT_TURN
-        if turning[i] == HARD_TURN:
+        state = next_turning(turning[i], abs_angle)
+        turning[i] = state
+        if state == HARD_TURN:
             slow = -max_speed
             fast = max_speed
-        elif turning[i] == SOFT_TURN:
+        elif state == SOFT_TURN:
             factor = (HARD_TURN_ANGLE - abs_angle) / HARD_TURN_ANGLE
             slow = base * factor
             fast = base * (2.0 - factor)
         else:
             slow = base
             fast = base
-        if angle > 0.0:  # turn left: the left wheel is the slow one
+        if angle > 0.0:  # turn left: the left wheel is the inner one
             left[i] = slow
             right[i] = fast
         else:

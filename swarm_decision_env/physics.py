@@ -5,8 +5,16 @@ through a pivot joint (max force 1.5 N) and a gear joint (max torque 1.5 N m),
 both with max bias 0, exactly as ARGoS's ``dynamics2d`` differential steering
 model: every tick the control body gets the linear and angular velocity of the
 wheels, and the solver lets the robot follow it unless something pushes back.
-Walls are static segments at +-half. All per-robot data goes through
-``pymunk.batch`` so that no per-robot Python loop runs per tick.
+
+Contact constants are the Khepera IV model's and the arena's: the robot's
+circle has friction 0.7 and elasticity 0, its moment of inertia is that of a
+solid disc of twice its radius (ARGoS passes the diameter where Chipmunk
+expects the radius; kept, since it is the model the study ran), and the walls
+are static boxes 0.05 m thick centred on +-half (so their inner faces are at
++-(half - 0.025)) with friction 0.1 and elasticity 0. Chipmunk combines a
+pair's friction as the product (0.49 robot-robot, 0.07 robot-wall). All
+per-robot data goes through ``pymunk.batch`` so that no per-robot Python loop
+runs per tick.
 """
 
 from __future__ import annotations
@@ -18,11 +26,18 @@ import pymunk
 import pymunk.batch as batch
 from numba import njit
 
+from swarm_decision_env.arena import WALL_THICKNESS
 from swarm_decision_env.config import ROBOT_MASS, ROBOT_RADIUS
 
 JOINT_MAX_FORCE = 1.5
 JOINT_MAX_TORQUE = 1.5
 SOLVER_ITERATIONS = 10
+ROBOT_FRICTION = 0.7
+ROBOT_ELASTICITY = 0.0
+WALL_FRICTION = 0.1
+WALL_ELASTICITY = 0.0
+# ARGoS's Khepera IV model: cpMomentForCircle(mass, 0, diameter), a solid disc of radius 2 r.
+ROBOT_MOMENT = 0.5 * ROBOT_MASS * (2.0 * ROBOT_RADIUS) ** 2
 _STATE_FIELDS = batch.BodyFields.POSITION | batch.BodyFields.ANGLE
 _VELOCITY_FIELDS = batch.BodyFields.VELOCITY | batch.BodyFields.ANGULAR_VELOCITY
 _ALL_FIELDS = _STATE_FIELDS | _VELOCITY_FIELDS
@@ -34,7 +49,7 @@ class SwarmPhysics:
     Args:
         positions: Start positions, shape (N, 2).
         headings: Start headings in radians, shape (N,).
-        half: Half the arena side (walls at +-half).
+        half: Half the arena side (wall boxes centred on +-half).
         substeps: Chipmunk steps per 0.1 s control tick.
     """
 
@@ -48,16 +63,15 @@ class SwarmPhysics:
         self.dt = 0.1 / substeps
         self.space = pymunk.Space(threaded=False)
         self.space.iterations = SOLVER_ITERATIONS
-        moment = pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS)
         robots: list[pymunk.Body] = []
         controls: list[pymunk.Body] = []
         for (x, y), angle in zip(positions.tolist(), headings.tolist(), strict=True):
-            body = pymunk.Body(ROBOT_MASS, moment)
+            body = pymunk.Body(ROBOT_MASS, ROBOT_MOMENT)
             body.position = (x, y)
             body.angle = angle
             shape = pymunk.Circle(body, ROBOT_RADIUS)
-            shape.friction = 0.0
-            shape.elasticity = 0.0
+            shape.friction = ROBOT_FRICTION
+            shape.elasticity = ROBOT_ELASTICITY
             control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
             control.position = (x, y)
             control.angle = angle
@@ -70,10 +84,7 @@ class SwarmPhysics:
             self.space.add(body, shape, control, pivot, gear)
             robots.append(body)
             controls.append(control)
-        corners = [(-half, -half), (half, -half), (half, half), (-half, half)]
-        for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
-            wall = pymunk.Segment(self.space.static_body, a, b, 0.0)
-            wall.friction = 0.0
+        for wall in arena_walls(self.space.static_body, half):
             self.space.add(wall)
         # Record order of the batch API follows the space's own body order.
         ids = self._body_ids()
@@ -133,6 +144,29 @@ class SwarmPhysics:
         self.positions, self.headings = _unpack_robots(
             self._rec, self._robot_rows, self._pos_cols, self._angle_col
         )
+
+
+def arena_walls(static: pymunk.Body, half: float) -> list[pymunk.Poly]:
+    """The four wall boxes of a square arena: 0.05 m thick, centred on +-half.
+
+    Each box runs the arena's full side plus the thickness, so the corners are
+    closed (as the study's boxes, 4.05 m long).
+    """
+    t = WALL_THICKNESS / 2.0
+    length = half + t
+    boxes = [
+        ((-length, half - t), (length, half + t)),  # north
+        ((-length, -half - t), (length, -half + t)),  # south
+        ((half - t, -length), (half + t, length)),  # east
+        ((-half - t, -length), (-half + t, length)),  # west
+    ]
+    walls = []
+    for (x0, y0), (x1, y1) in boxes:
+        wall = pymunk.Poly(static, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+        wall.friction = WALL_FRICTION
+        wall.elasticity = WALL_ELASTICITY
+        walls.append(wall)
+    return walls
 
 
 @njit(cache=True)

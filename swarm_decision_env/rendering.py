@@ -68,8 +68,8 @@ class Renderer:
             value = tiles[iy, ix]
             shade = inside & (zone > 0)
             img[shade] = (img[shade] * (0.55 + 0.45 * value[shade, None])).astype(np.uint8)
-        wall = (np.abs(np.abs(self._x) - half) < 0.015) & (np.abs(self._y) <= half + 0.015)
-        wall |= (np.abs(np.abs(self._y) - half) < 0.015) & (np.abs(self._x) <= half + 0.015)
+        wall = (np.abs(np.abs(self._x) - half) < 0.025) & (np.abs(self._y) <= half + 0.025)
+        wall |= (np.abs(np.abs(self._y) - half) < 0.025) & (np.abs(self._x) <= half + 0.025)
         img[wall] = _WALL
         return img
 

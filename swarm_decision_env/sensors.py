@@ -3,8 +3,17 @@
 - Proximity: 8 infrared rays at angles i * 45 deg, starting on the body ring;
   a reading is 1.0 below 0.04 m, 0 beyond 0.12 m, else 4.14 exp(-33 d) - 0.085
   (the Khepera IV response curve) clamped to [0, 1], for walls and robots alike.
-- Light: 8 sensors on the same ring; a sensor reads 1 - 2 |dtheta| / pi where
-  dtheta is the angle between its direction and the light, 0 beyond 90 deg.
+  A ray that starts inside another robot (the two overlap) reads 1.0; with the
+  ``proximity_inside_miss`` quirk it misses that robot, as ARGoS's ray test does.
+- Light: 8 sensors on the same ring, as the Khepera IV plugin's rotation-only
+  light sensor: unless another robot's body lies on the segment from the
+  robot's centre (at floor level) to the light (2 m up), the light adds
+  exp(-2 d / 1000) (d the 3D distance, 1000 the study's light intensity; 0
+  when d / 1000 > 2.5) times 1 - 2 |dtheta| / pi (0 beyond 90 deg) to the 5
+  sensors centred on the one nearest to the light's bearing, dtheta being the
+  angle between a sensor's direction and the light; readings are clamped to
+  [0, 1]. The ``light_index`` quirk finds that centre sensor with a 15 deg
+  spacing instead of 45 deg, the plugin's bug.
 - Ground: 4 sensors at (0.0614, +-0.01) and (0.0206, +-0.059) m in the robot
   frame read the floor (see :class:`swarm_decision_env.arena.Floor`).
 - Beacons: a robot within a beacon's range hears its zone; none means nest.
@@ -22,12 +31,20 @@ from swarm_decision_env.config import ROBOT_RADIUS
 from swarm_decision_env.neighbors import neighbour_lists
 
 N_PROXIMITY = 8
+LIGHT_HEIGHT = 2.0  # m, the study's light above zone A
+LIGHT_INTENSITY = 1000.0  # the study's light: distances are divided by it
+LIGHT_CUTOFF = 2.5  # scaled distance beyond which the light reads nothing
+BODY_TOP = 0.0577  # m, top of the Khepera IV body (occludes the light below it)
+LIGHT_SPACING = math.pi / 4.0  # the sensors' real spacing
+QUIRK_LIGHT_SPACING = math.pi / 12.0  # the plugin's spacing in its index formula
 N_LIGHT = 8
 N_GROUND = 4
 SENSOR_ANGLES = np.arange(8) * (math.pi / 4.0)
 PROXIMITY_RANGE = 0.12
 PROXIMITY_SATURATION = 0.04
 CONTACT_TOLERANCE = 1e-3  # gap (m) under which two bodies count as touching
+# Neighbour reach of the proximity rays: two radii plus the range.
+SENSING_REACH = 2.0 * ROBOT_RADIUS + PROXIMITY_RANGE
 _RING_COS = np.cos(SENSOR_ANGLES)
 _RING_SIN = np.sin(SENSOR_ANGLES)
 GROUND_SENSORS = np.array([[0.0614, 0.01], [0.0614, -0.01], [0.0206, 0.059], [0.0206, -0.059]])
@@ -61,30 +78,38 @@ def _wall_hit(ox: float, oy: float, ux: float, uy: float, half: float) -> float:
     return max(t, 0.0)
 
 
-@njit(cache=True)
 def proximity_and_contact(
-    pos: np.ndarray, heading: np.ndarray, half: float
+    pos: np.ndarray, heading: np.ndarray, wall: float, inside_miss: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Cast the 8 proximity rays of every robot and flag physical contacts.
 
     Args:
         pos: Robot centres, shape (N, 2).
         heading: Robot headings in radians, shape (N,).
-        half: Half the arena side (walls at +-half).
+        wall: |x| or |y| of the walls' inner faces.
+        inside_miss: The ``proximity_inside_miss`` quirk.
 
     Returns:
         Readings of shape (N, 8) (float32) and contact flags of shape (N,).
     """
+    indptr, indices = neighbour_lists(pos, SENSING_REACH, wall)
+    return proximity_kernel(pos, heading, wall, inside_miss, indptr, indices)
+
+
+@njit(cache=True)
+def proximity_kernel(
+    pos: np.ndarray, heading: np.ndarray, wall: float, inside_miss: bool,
+    indptr: np.ndarray, indices: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`proximity_and_contact` on given neighbour lists (reach >= SENSING_REACH)."""
     n = pos.shape[0]
     r = ROBOT_RADIUS
-    reach = 2.0 * r + PROXIMITY_RANGE
-    indptr, indices = neighbour_lists(pos, reach, half)
     out = np.zeros((n, 8), np.float32)
     contact = np.zeros(n, np.bool_)
     for i in range(n):
         px = pos[i, 0]
         py = pos[i, 1]
-        if min(half - abs(px), half - abs(py)) < r + CONTACT_TOLERANCE:
+        if min(wall - abs(px), wall - abs(py)) < r + CONTACT_TOLERANCE:
             contact[i] = True
         for s in range(indptr[i], indptr[i + 1]):
             j = indices[s]
@@ -99,7 +124,7 @@ def proximity_and_contact(
             uy = s0 * _RING_COS[k] + c0 * _RING_SIN[k]
             ox = px + r * ux
             oy = py + r * uy
-            best = _wall_hit(ox, oy, ux, uy, half)
+            best = _wall_hit(ox, oy, ux, uy, wall)
             for s in range(indptr[i], indptr[i + 1]):
                 j = indices[s]
                 cx = ox - pos[j, 0]
@@ -107,7 +132,8 @@ def proximity_and_contact(
                 b = cx * ux + cy * uy
                 c = cx * cx + cy * cy - r * r
                 if c <= 0.0:  # sensor inside another body (overlap)
-                    best = 0.0
+                    if not inside_miss:
+                        best = 0.0
                     continue
                 disc = b * b - c
                 if disc < 0.0 or b > 0.0:
@@ -119,17 +145,99 @@ def proximity_and_contact(
     return out, contact
 
 
+def occluder_reach(half: float) -> float:
+    """Centre distance within which a robot can occlude another's light in the arena.
+
+    A body cuts the segment to the light below BODY_TOP only within the first
+    BODY_TOP / LIGHT_HEIGHT of its horizontal length, at most the arena's
+    diagonal (0.23 m in the study's 4 m arena, under SENSING_REACH).
+    """
+    return ROBOT_RADIUS + BODY_TOP / LIGHT_HEIGHT * 2.0 * math.sqrt(2.0) * half
+
+
+def light_readings(
+    pos: np.ndarray, heading: np.ndarray, light: np.ndarray, half: float,
+    index_quirk: bool = False,
+) -> np.ndarray:  # fmt: skip
+    """Return the 8 light readings of every robot, shape (N, 8), in [0, 1].
+
+    Args:
+        pos: Robot centres, shape (N, 2).
+        heading: Robot headings in radians, shape (N,).
+        light: The light's (x, y); it hangs LIGHT_HEIGHT above the floor.
+        half: Half the arena side.
+        index_quirk: The ``light_index`` quirk (the plugin's 15 deg index bug).
+    """
+    indptr, indices = neighbour_lists(pos, occluder_reach(half), half)
+    return light_kernel(pos, heading, light, index_quirk, indptr, indices)
+
+
+@njit(cache=True, inline="always")
+def _occluded(pos: np.ndarray, i: int, lx: float, ly: float,
+              indptr: np.ndarray, indices: np.ndarray) -> bool:  # fmt: skip
+    # Does another body cut the segment from robot i's centre (z = 0) to the light?
+    # Along it z = LIGHT_HEIGHT * t for the horizontal fraction t, so a body
+    # occludes where the segment enters it below BODY_TOP.
+    dx = lx - pos[i, 0]
+    dy = ly - pos[i, 1]
+    a = dx * dx + dy * dy
+    if a == 0.0:
+        return False
+    t_top = BODY_TOP / LIGHT_HEIGHT
+    r2 = ROBOT_RADIUS * ROBOT_RADIUS
+    for s in range(indptr[i], indptr[i + 1]):
+        j = indices[s]
+        cx = pos[i, 0] - pos[j, 0]
+        cy = pos[i, 1] - pos[j, 1]
+        b = cx * dx + cy * dy
+        c = cx * cx + cy * cy - r2
+        disc = b * b - a * c
+        if disc < 0.0:
+            continue
+        root = math.sqrt(disc)
+        t_in = (-b - root) / a
+        t_out = (-b + root) / a
+        if t_out >= 0.0 and t_in <= t_top:
+            return True
+    return False
+
+
 @njit(cache=True)
-def light_readings(pos: np.ndarray, heading: np.ndarray, light: np.ndarray) -> np.ndarray:
-    """Return the 8 light readings of every robot, shape (N, 8), in [0, 1]."""
+def light_kernel(
+    pos: np.ndarray, heading: np.ndarray, light: np.ndarray, index_quirk: bool,
+    indptr: np.ndarray, indices: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """:func:`light_readings` on given neighbour lists (reach >= :func:`occluder_reach`)."""
     n = pos.shape[0]
-    out = np.empty((n, 8), np.float32)
+    out = np.zeros((n, 8), np.float32)
+    spacing = QUIRK_LIGHT_SPACING if index_quirk else LIGHT_SPACING
+    lx = light[0]
+    ly = light[1]
     for i in range(n):
-        to_light = math.atan2(light[1] - pos[i, 1], light[0] - pos[i, 0])
+        if _occluded(pos, i, lx, ly, indptr, indices):
+            continue
+        dx = lx - pos[i, 0]
+        dy = ly - pos[i, 1]
+        d = math.sqrt(dx * dx + dy * dy + LIGHT_HEIGHT * LIGHT_HEIGHT) / LIGHT_INTENSITY
+        if d > LIGHT_CUTOFF:
+            continue
+        strength = math.exp(-2.0 * d)
+        # The plugin's arithmetic: the bearing minus the heading in (-pi, pi], not
+        # wrapped; the index rounds half away from zero after a half-spacing shift.
+        h = heading[i] % (2.0 * math.pi)
+        if h > math.pi:
+            h -= 2.0 * math.pi
+        bearing = math.atan2(dy, dx) - h
+        f_idx = (bearing - 0.5 * spacing) / spacing
+        centre = int(f_idx + 0.5) if f_idx > 0.0 else int(f_idx - 0.5)
+        for offset in range(-2, 3):
+            k = (centre + offset) % 8
+            dtheta = (bearing - k * LIGHT_SPACING + math.pi) % (2.0 * math.pi) - math.pi
+            scale = 1.0 - 2.0 * abs(dtheta) / math.pi
+            if scale > 0.0:
+                out[i, k] += strength * scale
         for k in range(8):
-            d = to_light - (heading[i] + k * (math.pi / 4.0))
-            d = (d + math.pi) % (2.0 * math.pi) - math.pi  # wrap to [-pi, pi)
-            out[i, k] = max(0.0, min(1.0, 1.0 - 2.0 * abs(d) / math.pi))
+            out[i, k] = min(out[i, k], 1.0)
     return out
 
 

@@ -56,9 +56,28 @@ def keep_smaller_value(local_value: float, local_writer: int, value: float, writ
     return value < local_value or (value == local_value and writer > local_writer)
 
 
+@njit(cache=True)
+def keep_larger_value_local_ties(
+    local_value: float, local_writer: int, value: float, writer: int
+) -> bool:
+    """The study's script as written (``keep_local_on_equal`` quirk): equal values keep local."""
+    return value > local_value
+
+
+@njit(cache=True)
+def keep_smaller_value_local_ties(
+    local_value: float, local_writer: int, value: float, writer: int
+) -> bool:
+    """``min_value`` with the ``keep_local_on_equal`` quirk: equal values keep local."""
+    return value < local_value
+
+
+KEEP_LOCAL_SUFFIX = "_keep_local"  # handler name + suffix: its keep_local_on_equal variant
 CONFLICT_HANDLERS: dict[str, Callable[..., bool]] = {
     "max_value": keep_larger_value,
     "min_value": keep_smaller_value,
+    "max_value" + KEEP_LOCAL_SUFFIX: keep_larger_value_local_ties,
+    "min_value" + KEEP_LOCAL_SUFFIX: keep_smaller_value_local_ties,
 }
 
 
@@ -237,9 +256,21 @@ def _deliver_min(*args: Any) -> None:
     _deliver(*args, keep_smaller_value)
 
 
+@njit(cache=True)
+def _deliver_max_local_ties(*args: Any) -> None:
+    _deliver(*args, keep_larger_value_local_ties)
+
+
+@njit(cache=True)
+def _deliver_min_local_ties(*args: Any) -> None:
+    _deliver(*args, keep_smaller_value_local_ties)
+
+
 _KERNELS: dict[Any, Callable[..., None]] = {
     keep_larger_value: _deliver_max,
     keep_smaller_value: _deliver_min,
+    keep_larger_value_local_ties: _deliver_max_local_ties,
+    keep_smaller_value_local_ties: _deliver_min_local_ties,
 }
 
 

@@ -20,12 +20,14 @@ from swarm_decision_env.physics import SwarmPhysics
 from swarm_decision_env.placement import place_robots
 from swarm_decision_env.radio import Radio
 from swarm_decision_env.sensors import (
+    SENSING_REACH,
     beacon_heard,
     ground_points,
-    light_readings,
-    proximity_and_contact,
+    light_kernel,
+    occluder_reach,
+    proximity_kernel,
 )
-from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, Replicas
+from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, KEEP_LOCAL_SUFFIX, Replicas
 
 
 @dataclass
@@ -67,8 +69,14 @@ class World:
             n, config.arena_size, config.placement, config.placement_std, rng
         )
         self.physics = SwarmPhysics(positions, headings, self.arena.half, config.physics_substeps)
+        quirks = config.active_quirks
+        self._light_quirk = "light_index" in quirks
+        self._inside_miss = "proximity_inside_miss" in quirks
+        self._sensing_reach = max(SENSING_REACH, occluder_reach(self.arena.half))
         handler = config.conflict_handler
         if isinstance(handler, str):
+            if "keep_local_on_equal" in quirks:
+                handler += KEEP_LOCAL_SUFFIX
             handler = CONFLICT_HANDLERS[handler]
         self.replicas = Replicas(n, config.stigmergy_keys)
         self.radio = Radio(
@@ -116,10 +124,14 @@ class World:
         """Read every robot's sensors at the current state."""
         pos = self.physics.positions
         heading = self.physics.headings
-        proximity, contact = proximity_and_contact(pos, heading, self.arena.half)
+        wall = self.arena.wall_face
+        indptr, indices = neighbour_lists(pos, self._sensing_reach, self.arena.half)
+        proximity, contact = proximity_kernel(
+            pos, heading, wall, self._inside_miss, indptr, indices
+        )
         return Readings(
             proximity=proximity,
-            light=light_readings(pos, heading, self.arena.light),
+            light=light_kernel(pos, heading, self.arena.light, self._light_quirk, indptr, indices),
             ground=self.floor.read(ground_points(pos, heading), self.rng),
             beacon=beacon_heard(pos, self.arena),
             contact=contact,

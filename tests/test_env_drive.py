@@ -1,8 +1,8 @@
 """Motion: goal vectors become wheel speeds as ARGoS/Buzz ``goto`` does, and robots follow.
 
-The kernel (``drive.wheel_speeds``) is checked against the ARGoS rules
-(no turn up to 10 deg, a soft turn entered from "no turn" only above 70 deg,
-a hard turn above 90 deg, with hysteresis); the env checks drive a lone robot
+The kernel (``drive.wheel_speeds``) is checked against the Buzz Khepera IV
+rules (each transition of the three-state turning mechanism and each speed
+rule, thresholds 10 / 70 / 90 deg); the env checks drive a lone robot
 (placed with ``placed_env``) and measure what the physics makes of it.
 """
 
@@ -30,14 +30,21 @@ def _wheels(angle_deg: float, state: int, length: float = V) -> tuple[float, flo
     ("angle", "before", "after", "left", "right"),
     [
         pytest.param(0.0, NO_TURN, NO_TURN, V, V, id="ahead"),
-        pytest.param(5.0, HARD_TURN, NO_TURN, V, V, id="5deg-ends-any-turn"),
-        pytest.param(45.0, NO_TURN, NO_TURN, V, V, id="45deg-no-turn-stays"),
-        pytest.param(45.0, SOFT_TURN, SOFT_TURN, 0.25, 0.75, id="45deg-soft-turn-left"),
-        pytest.param(-45.0, SOFT_TURN, SOFT_TURN, 0.75, 0.25, id="-45deg-soft-turn-right"),
-        pytest.param(45.0, HARD_TURN, HARD_TURN, -V, V, id="45deg-hard-turn-stays"),
-        pytest.param(80.0, NO_TURN, SOFT_TURN, V * 10 / 90, V * 170 / 90, id="80deg-enters-soft"),
-        pytest.param(100.0, NO_TURN, HARD_TURN, -V, V, id="100deg-hard-left"),
-        pytest.param(-100.0, SOFT_TURN, HARD_TURN, V, -V, id="-100deg-hard-right"),
+        pytest.param(10.0, NO_TURN, NO_TURN, V, V, id="no-turn-stays-up-to-10deg"),
+        pytest.param(11.0, NO_TURN, SOFT_TURN, V * 79 / 90, V * 101 / 90, id="no-turn-to-soft"),
+        pytest.param(45.0, NO_TURN, SOFT_TURN, 0.25, 0.75, id="no-turn-to-soft-45deg"),
+        pytest.param(90.0, NO_TURN, SOFT_TURN, 0.0, 2 * V, id="no-turn-to-soft-at-90deg"),
+        pytest.param(100.0, NO_TURN, HARD_TURN, -V, V, id="no-turn-to-hard-left"),
+        pytest.param(45.0, SOFT_TURN, SOFT_TURN, 0.25, 0.75, id="soft-stays-left"),
+        pytest.param(-45.0, SOFT_TURN, SOFT_TURN, 0.75, 0.25, id="soft-stays-right"),
+        pytest.param(80.0, SOFT_TURN, SOFT_TURN, V * 10 / 90, V * 170 / 90, id="soft-stays-80deg"),
+        pytest.param(10.0, SOFT_TURN, NO_TURN, V, V, id="soft-to-no-turn-at-10deg"),
+        pytest.param(-100.0, SOFT_TURN, HARD_TURN, V, -V, id="soft-to-hard-right"),
+        pytest.param(80.0, HARD_TURN, HARD_TURN, -V, V, id="hard-stays-above-70deg"),
+        pytest.param(-71.0, HARD_TURN, HARD_TURN, V, -V, id="hard-stays-right"),
+        pytest.param(70.0, HARD_TURN, SOFT_TURN, V * 20 / 90, V * 160 / 90, id="hard-to-soft"),
+        pytest.param(5.0, HARD_TURN, NO_TURN, V, V, id="hard-through-soft-to-no-turn"),
+        pytest.param(-170.0, HARD_TURN, HARD_TURN, V, -V, id="hard-behind-right"),
     ],
 )
 def test_wheel_speeds_follow_the_argos_rules(

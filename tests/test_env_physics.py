@@ -116,3 +116,46 @@ def test_fewer_substeps_overlap_at_most_one_substep_of_closing() -> None:
     overlap, tick, wall, _ = _drive(env, 3000, period=3000)
     assert wall <= tolerance, f"a robot sank {wall:.4f} m into a wall"
     assert overlap <= tolerance, f"two robots overlapped by {overlap:.4f} m at tick {tick}"
+
+
+def test_contact_constants_are_the_khepera_and_arena_models() -> None:
+    """Robot circle: friction 0.7, elasticity 0, moment of a disc of radius 2 r;
+    walls: static boxes 0.05 m thick centred on +-half, friction 0.1, elasticity 0."""
+    import pymunk
+
+    from swarm_decision_env.physics import SwarmPhysics
+
+    phys = SwarmPhysics(np.zeros((1, 2)), np.zeros(1), 2.0, 10)
+    robots = [b for b in phys.space.bodies if b.body_type == pymunk.Body.DYNAMIC]
+    assert len(robots) == 1
+    body = robots[0]
+    assert body.mass == pytest.approx(0.4)
+    assert body.moment == pytest.approx(0.5 * 0.4 * (2 * ROBOT_RADIUS) ** 2)
+    (circle,) = body.shapes
+    assert (circle.friction, circle.elasticity) == (0.7, 0.0)
+    walls = [s for s in phys.space.shapes if s.body is phys.space.static_body]
+    assert len(walls) == 4
+    for wall in walls:
+        assert isinstance(wall, pymunk.Poly)
+        assert (wall.friction, wall.elasticity) == (0.1, 0.0)
+        bb = wall.bb
+        thickness = min(bb.right - bb.left, bb.top - bb.bottom)
+        assert thickness == pytest.approx(0.05)
+        centre = (bb.left + bb.right) / 2 if bb.right - bb.left < 1 else (bb.bottom + bb.top) / 2
+        assert abs(centre) == pytest.approx(2.0)
+    assert phys.space.iterations == 10
+    joints = phys.space.constraints
+    assert sorted(type(c).__name__ for c in joints) == ["GearJoint", "PivotJoint"]
+    for c in joints:
+        assert (c.max_force, c.max_bias) == (1.5, 0.0)
+
+
+def test_robot_rests_against_the_inner_face_of_a_wall(placed_env) -> None:
+    from conftest import idle
+
+    env = placed_env([(0.0, 0.0)], headings=[math.pi / 2])
+    action = idle(env)
+    action.move[0] = (1.0, 0.0)
+    for _ in range(80):  # 4 m at full speed: far more than the way to the wall
+        step = env.step_batch(action)
+    assert step.position[0, 1] == pytest.approx(2.0 - 0.025 - ROBOT_RADIUS, abs=2e-3)

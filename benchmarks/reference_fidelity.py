@@ -1,0 +1,192 @@
+"""Our env against the study's own stack, cell by cell (``benchmarks/reference/``).
+
+For each cell (strategy, N, R) of ``argos-dev-cells.tsv`` (the study's stack as
+published) runs our env with ``profile="study"`` (every quirk on), and for each
+cell of ``argos-dev-cells-light-fixed.tsv`` (the same stack with the light
+index corrected) ``profile="study"`` minus the ``light_index`` quirk; prints
+our median and quartiles of convergence time, avoidance time per robot and
+conflicts per robot beside the reference's values, and marks each cell:
+
+- time and avoidance are *in* when our median lies within the reference's
+  min..max widened by 25 % of each end's value on each side;
+- conflicts are *in* when our median is within a factor of 2 of the
+  reference's median (a cell whose reference median is 0 is not judged);
+  Honey Bee has no stigmergy.
+
+    python benchmarks/reference_fidelity.py [--seeds 10] [--workers 2]
+        [--table published|light-fixed|both] [--csv rows.csv]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import time
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
+from swarm_decision_env.quirks import study_quirks
+
+HERE = Path(__file__).resolve().parent / "reference"
+TABLES = {
+    "published": (HERE / "argos-dev-cells.tsv", study_quirks()),
+    "light-fixed": (HERE / "argos-dev-cells-light-fixed.tsv", study_quirks(("light_index",))),
+}
+WIDEN = 0.25
+CONFLICT_FACTOR = 2.0
+METRICS = ("convergence_time_s", "avoidance_time_per_robot_s", "conflicts_per_robot")
+SHORT = {"honey_bee": "HB", "stigmergy": "ST", "division_of_labor": "DoL"}
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One reference cell: its key and the reference's per-seed values."""
+
+    strategy: str
+    n_robots: int
+    comm_range: float
+    values: dict[str, list[float]]
+
+
+def load_cells(path: Path) -> list[Cell]:
+    """Read a reference TSV into cells, in file order of first appearance."""
+    groups: dict[tuple[str, int, float], dict[str, list[float]]] = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f, delimiter="\t"):
+            key = (row["strategy"], int(row["n_robots"]), float(row["comm_range_m"]))
+            cell = groups.setdefault(key, {m: [] for m in METRICS})
+            for m in METRICS:
+                if row[m] not in ("-", ""):
+                    cell[m].append(float(row[m]))
+    return [Cell(s, n, r, v) for (s, n, r), v in groups.items()]
+
+
+def time_in_range(ours: float, ref: list[float]) -> bool:
+    """Our median within the reference's min..max widened by WIDEN of each end."""
+    low, high = min(ref), max(ref)
+    return low * (1 - WIDEN) <= ours <= high * (1 + WIDEN)
+
+
+def conflicts_in_range(ours: float, ref: list[float]) -> bool | None:
+    """Within a factor of 2 of the reference's median; None where it is 0."""
+    med = float(np.median(ref))
+    if med == 0.0:
+        return None
+    return med / CONFLICT_FACTOR <= ours <= med * CONFLICT_FACTOR
+
+
+def quartiles(values: list[float]) -> tuple[float, float, float]:
+    """25th, 50th and 75th percentiles (NaN for none)."""
+    if not values:
+        return math.nan, math.nan, math.nan
+    q1, q2, q3 = np.percentile(values, [25, 50, 75])
+    return float(q1), float(q2), float(q3)
+
+
+def run_table(name: str, seeds: int, workers: int, rows: list[dict] | None = None) -> list[dict]:
+    """Run every cell of table ``name``; return one verdict dict per cell."""
+    path, quirks = TABLES[name]
+    cells = load_cells(path)
+    specs = [
+        EpisodeSpec(
+            c.strategy, seed,
+            {"n_robots": c.n_robots, "comm_range": c.comm_range, "quirks": quirks},
+        )  # fmt: skip
+        for c in cells
+        for seed in range(seeds)
+    ]
+    ours: dict[tuple[str, int, float], dict[str, list[float]]] = defaultdict(
+        lambda: {m: [] for m in METRICS}
+    )
+    for spec, res in run_many(specs, workers=workers, desc=name):
+        key = (spec.policy, spec.env_kwargs["n_robots"], spec.env_kwargs["comm_range"])
+        time_s = res.convergence_time_s if res.converged else math.inf
+        ours[key]["convergence_time_s"].append(time_s)
+        ours[key]["avoidance_time_per_robot_s"].append(res.collision_time_per_robot_s)
+        ours[key]["conflicts_per_robot"].append(res.conflicts_per_robot)
+        if rows is not None:
+            rows.append({"table": name, "policy": spec.policy, "seed": spec.seed,
+                         **{k: v for k, v in spec.env_kwargs.items() if k != "quirks"},
+                         "converged": res.converged, "time_s": res.convergence_time_s,
+                         "avoid_s": res.collision_time_per_robot_s,
+                         "conflicts": res.conflicts_per_robot})  # fmt: skip
+    out = []
+    for c in cells:
+        mine = ours[(c.strategy, c.n_robots, c.comm_range)]
+        verdict = {"cell": c, "ours": {m: quartiles(mine[m]) for m in METRICS}}
+        verdict["time_in"] = time_in_range(verdict["ours"][METRICS[0]][1], c.values[METRICS[0]])
+        verdict["avoid_in"] = time_in_range(verdict["ours"][METRICS[1]][1], c.values[METRICS[1]])
+        verdict["conflicts_in"] = (
+            conflicts_in_range(verdict["ours"][METRICS[2]][1], c.values[METRICS[2]])
+            if c.values[METRICS[2]]
+            else None
+        )
+        out.append(verdict)
+    return out
+
+
+def _fmt_ours(q: tuple[float, float, float]) -> str:
+    return f"{q[1]:.1f} [{q[0]:.1f}-{q[2]:.1f}]"
+
+
+def _fmt_ref(v: list[float]) -> str:
+    if not v:
+        return "-"
+    return f"{np.median(v):.1f} ({min(v):.1f}-{max(v):.1f})"
+
+
+def _mark(flag: bool | None) -> str:
+    return "-" if flag is None else ("in" if flag else "OUT")
+
+
+def print_table(name: str, verdicts: list[dict]) -> None:
+    """Print one table's cells as Markdown."""
+    print(f"\n### {name}: ours median [IQR] vs reference median (min-max)\n")
+    print("| cell | time ours | time ref | | avoid ours | avoid ref | "
+          "| conflicts ours | conflicts ref | |")  # fmt: skip
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for v in verdicts:
+        c = v["cell"]
+        o = v["ours"]
+        label = f"{SHORT[c.strategy]} N={c.n_robots} R={c.comm_range}"
+        conflicts = "-" if c.strategy == "honey_bee" else _fmt_ours(o[METRICS[2]])
+        print(f"| {label} | {_fmt_ours(o[METRICS[0]])} | {_fmt_ref(c.values[METRICS[0]])} | "
+              f"{_mark(v['time_in'])} | {_fmt_ours(o[METRICS[1]])} | "
+              f"{_fmt_ref(c.values[METRICS[1]])} | {_mark(v['avoid_in'])} | {conflicts} | "
+              f"{_fmt_ref(c.values[METRICS[2]])} | {_mark(v['conflicts_in'])} |")  # fmt: skip
+    n = len(verdicts)
+    times = sum(v["time_in"] for v in verdicts)
+    avoid = sum(v["avoid_in"] for v in verdicts)
+    conflicts = [v["conflicts_in"] for v in verdicts if v["conflicts_in"] is not None]
+    print(f"\ntime in: {times}/{n}, avoidance in: {avoid}/{n}, "
+          f"conflicts in: {sum(conflicts)}/{len(conflicts)}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--table", choices=[*TABLES, "both"], default="both")
+    parser.add_argument("--csv", default=None, help="also write one row per episode here")
+    args = parser.parse_args()
+    start = time.perf_counter()
+    rows: list[dict] = []
+    for name in TABLES if args.table == "both" else [args.table]:
+        print_table(name, run_table(name, args.seeds, args.workers, rows))
+    if args.csv:
+        with open(args.csv, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+    print(f"\n{time.perf_counter() - start:.0f} s, {args.workers} workers, "
+          f"load average {os.getloadavg()[0]:.2f}")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

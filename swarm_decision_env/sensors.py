@@ -222,13 +222,10 @@ def light_kernel(
         if d > LIGHT_CUTOFF:
             continue
         strength = math.exp(-2.0 * d)
-        # The plugin's arithmetic: the bearing minus the heading in (-pi, pi], not
-        # wrapped; the index rounds half away from zero after a half-spacing shift.
-        h = heading[i] % (2.0 * math.pi)
-        if h > math.pi:
-            h -= 2.0 * math.pi
-        bearing = math.atan2(dy, dx) - h
-        f_idx = (bearing - 0.5 * spacing) / spacing
+        # The light's bearing in the robot frame, in [-pi, pi); the centre sensor
+        # is round(bearing / spacing) mod 8, rounding half away from zero.
+        bearing = (math.atan2(dy, dx) - heading[i] + math.pi) % (2.0 * math.pi) - math.pi
+        f_idx = bearing / spacing
         centre = int(f_idx + 0.5) if f_idx > 0.0 else int(f_idx - 0.5)
         for offset in range(-2, 3):
             k = (centre + offset) % 8

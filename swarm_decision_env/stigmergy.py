@@ -12,12 +12,13 @@ writer id). The protocol (DESIGN.md section 3):
   the result is stored and re-broadcast.
 - QUERY received: newer locally -> reply with a PUT of the local entry; older
   or unknown locally -> store and re-broadcast; equal with a different writer
-  -> a conflict, as above.
+  -> a conflict, as above. A QUERY for a key neither side knows is relayed
+  (queued again, carrying nothing), as Buzz forwards it.
 
 Re-broadcasts and replies are queued and leave with the next packet, so
 information travels one hop per tick. Queueing keeps one message per key and
-robot: a new one replaces the queued one unless the queued one carries a
-strictly newer entry (or, for a get's QUERY, the same entry).
+robot, as Buzz's out-queue does: a new one replaces the queued one only if it
+carries a strictly newer entry (a local put always does).
 """
 
 from __future__ import annotations
@@ -214,9 +215,16 @@ def _deliver(
                     mine = lts[r, k] if have else 0
                     store = True
                     if kind == MSG_QUERY and ts == 0:
-                        # The sender does not know the key: reply if we do.
+                        # The sender does not know the key: reply if we do, else
+                        # relay the query (Buzz forwards it) unless anything for
+                        # the key already waits.
                         store = False
                         if not have:
+                            if q_type[r, k] == MSG_NONE:
+                                q_type[r, k] = MSG_QUERY
+                                q_value[r, k] = 0.0
+                                q_ts[r, k] = 0
+                                q_writer[r, k] = -1
                             continue
                         value, ts, writer = lvalue[r, k], mine, lwriter[r, k]
                     elif have and mine > ts:
@@ -237,8 +245,9 @@ def _deliver(
                         lvalue[r, k] = value
                         lts[r, k] = ts
                         lwriter[r, k] = writer
-                    # Queue a PUT of the entry unless a strictly newer one waits.
-                    if q_type[r, k] != MSG_NONE and q_ts[r, k] > ts:
+                    # Queue a PUT of the entry unless a message for the key with
+                    # the same or a newer timestamp already waits (Buzz's rule).
+                    if q_type[r, k] != MSG_NONE and q_ts[r, k] >= ts:
                         continue
                     q_type[r, k] = MSG_PUT
                     q_value[r, k] = value

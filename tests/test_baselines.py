@@ -2,8 +2,8 @@
 
 Episode tests use the array fast path (``run_episode``); the state-machine
 tests drive a single robot with hand-made observations, so that each rule of
-DESIGN.md section 4 (W_T, listen window, tick 45, w = 0.9, ties, roles, the
-reference-bug flags) is checked exactly.
+the study's scripts (the wait and listen windows, the timer-46 put, w = 0.9,
+ties, roles, the reference-bug flags) is checked exactly.
 """
 
 from __future__ import annotations
@@ -69,9 +69,15 @@ GROUND = (1.0, 1.0, 1.0, 0.0)  # sample = mean of the 4 sensors = 0.75 (exact in
 
 
 def sample_and_return(policy: SwarmPolicy, layout: ObservationLayout, zone: int) -> None:
-    """Take the robot through S_T = 50 samples in ``zone`` (belief 0.75)."""
-    for _ in range(50):
+    """Take the robot through S_T = 50 samples in ``zone`` (belief 0.75) back to the nest.
+
+    The tick it first hears the zone's beacon it still follows the light (no
+    sample); 50 sampling ticks follow; the first tick in the nest makes it a
+    decision maker without moving. The next act is the wait's timer 1.
+    """
+    for _ in range(51):
         policy.act(observation(layout, beacon=zone, ground=GROUND))
+    policy.act(observation(layout))
 
 
 def record(policy: SwarmPolicy, obs_seq: list[np.ndarray]) -> list[SwarmAction]:
@@ -106,8 +112,12 @@ def test_bad_parameters_name_the_field(factory: Any, kwargs: dict, field: str) -
 
 @pytest.mark.parametrize(
     ("factory", "field"),
-    [(Stigmergy, "tie_leaves_no_group"), (DivisionOfLabor, "first_put_zero")],
-    ids=["Stigmergy", "DivisionOfLabor"],
+    [
+        (Stigmergy, "tie_leaves_no_group"),
+        (DivisionOfLabor, "first_put_zero"),
+        (DivisionOfLabor, "networker_tie_reset"),
+    ],
+    ids=["Stigmergy", "DivisionOfLabor", "DivisionOfLabor-tie-reset"],
 )
 def test_bug_flags_must_be_bools(factory: Any, field: str) -> None:
     # A string from a config file or command line ("False") must not switch a flag on.
@@ -314,7 +324,7 @@ def _honey_bee_wait(
     count = [heard.get(1, (0, 0.0))[0], heard.get(2, (0, 0.0))[0]]
     mean = [heard.get(1, (0, 0.0))[1], heard.get(2, (0, 0.0))[1]]
     seq = []
-    for t in range(76):  # W_T = 75 broadcast ticks, then the decision tick
+    for t in range(77):  # timer t + 1: the decision at int(100 b) + 1 = 76, then a follower
         on = when == "always" or (when == "early" and t <= 45)
         seq.append(
             observation(
@@ -327,8 +337,9 @@ def _honey_bee_wait(
 def test_honey_bee_broadcasts_its_belief_for_100_times_belief_ticks() -> None:
     hb, actions = _honey_bee_wait(0, 1, {})
     tags = np.array([a.broadcast[0] for a in actions])
-    assert (tags[:75] == 1).all() and tags[75] == 0  # W_T = 100 * 0.75, tagged zone A
-    np.testing.assert_allclose([a.belief[0] for a in actions[:75]], 0.75)
+    # Broadcasts at timer 1 .. int(100 * 0.75) + 1, the decision tick included, tagged A.
+    assert (tags[:76] == 1).all() and tags[76] == 0
+    np.testing.assert_allclose([a.belief[0] for a in actions[:76]], 0.75)
     assert hb.zone[0] == 1 and hb.cycles[0] == 1
 
 
@@ -338,9 +349,34 @@ def test_honey_bee_switches_when_the_other_zone_is_heard_better() -> None:
 
 
 def test_honey_bee_listens_only_in_the_last_40_percent() -> None:
-    # L = 0.4 * 75 = 30 ticks: observations at wait ticks 46..75 count, earlier ones not.
+    # L = int(40 * 0.75) = 30: it starts listening at timer 46 and counts what it hears
+    # from timer 47 to the decision at 76 (30 ticks), earlier ones not.
     hb, _ = _honey_bee_wait(0, 1, {2: (2, 0.9)}, when="early")
     assert hb.zone[0] == 1
+
+
+def test_honey_bee_hears_the_first_tick_of_its_listen_window() -> None:
+    hb = HoneyBee()
+    layout = one_robot(hb, 0)
+    sample_and_return(hb, layout, 1)
+    heard = observation(layout, radio_count=(0, 2), radio_mean=(0, 0.9))
+    seq = [heard if t == 46 else observation(layout) for t in range(77)]  # timer 47 only
+    record(hb, seq)
+    assert hb.zone[0] == 2
+
+
+def test_honey_bee_timer_freezes_while_it_steers_back_from_a_zone() -> None:
+    hb = HoneyBee()
+    layout = one_robot(hb, 0)
+    sample_and_return(hb, layout, 1)
+    record(hb, [observation(layout) for _ in range(10)])
+    assert hb.timer[0] == 10
+    away = record(hb, [observation(layout, beacon=1) for _ in range(5)])
+    assert hb.timer[0] == 11  # the tick it drifts in still counts, then it is a nester
+    assert [a.broadcast[0] for a in away] == [1, 0, 0, 0, 0]
+    assert all(a.move[0, 0] < 0 for a in away[1:])  # antiphototaxis: the light is ahead
+    record(hb, [observation(layout), observation(layout)])  # back: no move, then timer 12
+    assert hb.timer[0] == 12
 
 
 def test_honey_bee_counts_its_own_belief_and_keeps_on_ties() -> None:
@@ -364,6 +400,7 @@ def test_honey_bee_even_ids_start_on_a_odd_on_b() -> None:
 def _stigmergy_wait(
     stig_at_45: tuple, stig_at_end: tuple, **params: Any
 ) -> tuple[Stigmergy, list[SwarmAction]]:
+    """Wait timer t + 1 for t in 0..50: the put at timer 46, the decision at timer 51."""
     st = Stigmergy(**params)
     layout = one_robot(st, 0)  # zone A
     sample_and_return(st, layout, 1)
@@ -371,7 +408,7 @@ def _stigmergy_wait(
     return st, record(st, seq)
 
 
-def test_stigmergy_updates_its_zone_at_tick_45_with_weight_09() -> None:
+def test_stigmergy_updates_its_zone_at_timer_46_with_weight_09() -> None:
     st, actions = _stigmergy_wait((0.5, 0.2), (0.725, 0.2))
     puts = [t for t, a in enumerate(actions) if a.put.any()]
     assert puts == [45]
@@ -415,17 +452,23 @@ def test_division_of_labor_roles_follow_id_mod_3() -> None:
 def test_division_of_labor_sampler_puts_every_s_t_samples(first_put_zero: bool) -> None:
     dol = DivisionOfLabor(first_put_zero=first_put_zero)
     layout = one_robot(dol, 0)  # samples zone A
-    actions = record(dol, [observation(layout, beacon=1, ground=GROUND) for _ in range(50)])
-    assert [t for t, a in enumerate(actions) if a.put.any()] == [49]
-    first = actions[49]
+    # The arrival tick follows the light; the 50 samples come after it.
+    actions = record(dol, [observation(layout, beacon=1, ground=GROUND) for _ in range(51)])
+    assert [t for t, a in enumerate(actions) if a.put.any()] == [50]
+    first = actions[50]
     assert first.put[0].tolist() == [True, False] and first.get[0].tolist() == [True, True]
-    np.testing.assert_allclose(first.put_value[0, 0], 0.0 if first_put_zero else 0.675)
-    expected_opinion = 0 if first_put_zero else 1  # 0.0 vs unknown 0.0 is a tie
-    assert first.opinion[0] == expected_opinion
+    # Its own estimate x = 0 + 0.9 (0.75 - 0); the quirk skips the update while the key
+    # is unknown locally, so the first put is 0.0.
+    x = 0.0 if first_put_zero else 0.675
+    np.testing.assert_allclose(first.put_value[0, 0], x)
+    assert first.opinion[0] == 1  # x >= the unknown other aggregate (0.0): its own zone
+    # The sampler's estimate is its own, whatever the replica holds for its key (0.5).
     seq = [observation(layout, beacon=1, ground=GROUND, stig=(0.5, 0.3)) for _ in range(50)]
     second = record(dol, seq)[-1]
-    np.testing.assert_allclose(second.put_value[0, 0], 0.5 + 0.9 * (0.75 - 0.5))
+    np.testing.assert_allclose(second.put_value[0, 0], x + 0.9 * (0.75 - x))
     assert second.opinion[0] == 1
+    seq = [observation(layout, beacon=1, ground=GROUND, stig=(0.5, 0.95)) for _ in range(50)]
+    assert record(dol, seq)[-1].opinion[0] == 2  # the other zone's aggregate is larger
 
 
 def test_division_of_labor_networker_reads_every_tick_and_holds_the_larger() -> None:
@@ -436,6 +479,28 @@ def test_division_of_labor_networker_reads_every_tick_and_holds_the_larger() -> 
     assert dol.act(observation(layout, stig=(0.2, 0.6))).opinion[0] == 2
     assert dol.act(observation(layout, stig=(0.6, 0.6))).opinion[0] == 2  # tie keeps
     assert dol.act(observation(layout, stig=(0.7, 0.6))).opinion[0] == 1
+    quirk = DivisionOfLabor(networker_tie_reset=True)
+    layout = one_robot(quirk, 2)
+    assert quirk.act(observation(layout, stig=(0.2, 0.6))).opinion[0] == 2
+    assert quirk.act(observation(layout, stig=(0.6, 0.6))).opinion[0] == 0  # tie resets
+
+
+def test_run_episode_hands_the_env_policy_quirks_to_the_strategy() -> None:
+    from swarm_decision_env.baselines.registry import quirk_params
+
+    assert quirk_params("division_of_labor", {"first_put_zero", "light_index"}) == {
+        "first_put_zero": True
+    }
+    assert quirk_params("honey_bee", {"first_put_zero", "networker_tie_reset"}) == {}
+    study = run_episode("division_of_labor", seed=0, n_robots=6, max_cycles=200, profile="study")
+    explicit = run_episode(
+        "division_of_labor", seed=0, n_robots=6, max_cycles=200,
+        quirks=("first_put_zero", "keep_local_on_equal", "light_index", "networker_tie_reset",
+                "proximity_inside_miss"),
+    )  # fmt: skip
+    assert study.as_dict() | {"wall_time_s": 0, "env_kwargs": {}} == explicit.as_dict() | {
+        "wall_time_s": 0, "env_kwargs": {}
+    }
 
 
 def test_division_of_labor_networkers_stay_in_the_nest_and_samplers_in_their_zone() -> None:

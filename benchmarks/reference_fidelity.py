@@ -14,7 +14,16 @@ conflicts per robot beside the reference's values, and marks each cell:
   Honey Bee has no stigmergy.
 
     python benchmarks/reference_fidelity.py [--seeds 10] [--workers 2]
-        [--table published|light-fixed|both] [--csv rows.csv]
+        [--table published|light-fixed|both] [--csv rows.csv] [--substeps 10]
+    python benchmarks/reference_fidelity.py --ablate [--seeds 10]
+
+``--substeps K`` runs our env with K physics substeps per tick (10, ARGoS's
+count, by default): the substep choice measured against the reference.
+
+``--ablate`` measures each quirk's effect instead: on the published cells it
+runs ``profile="study"`` minus one quirk at a time and prints, per quirk and
+strategy, the median over cells of (median metric without the quirk) /
+(median metric with every quirk).
 """
 
 from __future__ import annotations
@@ -89,14 +98,17 @@ def quartiles(values: list[float]) -> tuple[float, float, float]:
     return float(q1), float(q2), float(q3)
 
 
-def run_table(name: str, seeds: int, workers: int, rows: list[dict] | None = None) -> list[dict]:
+def run_table(
+    name: str, seeds: int, workers: int, rows: list[dict] | None = None, substeps: int = 10
+) -> list[dict]:
     """Run every cell of table ``name``; return one verdict dict per cell."""
     path, quirks = TABLES[name]
     cells = load_cells(path)
     specs = [
         EpisodeSpec(
             c.strategy, seed,
-            {"n_robots": c.n_robots, "comm_range": c.comm_range, "quirks": quirks},
+            {"n_robots": c.n_robots, "comm_range": c.comm_range, "quirks": quirks,
+             "physics_substeps": substeps},
         )  # fmt: skip
         for c in cells
         for seed in range(seeds)
@@ -168,23 +180,68 @@ def print_table(name: str, verdicts: list[dict]) -> None:
           f"conflicts in: {sum(conflicts)}/{len(conflicts)}")
 
 
+def _medians(cells: list[Cell], quirks: tuple[str, ...], seeds: int, workers: int,
+             desc: str) -> dict[tuple[str, int, float], dict[str, float]]:  # fmt: skip
+    specs = [
+        EpisodeSpec(c.strategy, seed,
+                    {"n_robots": c.n_robots, "comm_range": c.comm_range, "quirks": quirks})
+        for c in cells
+        for seed in range(seeds)
+    ]  # fmt: skip
+    values: dict[tuple[str, int, float], dict[str, list[float]]] = defaultdict(
+        lambda: {m: [] for m in METRICS}
+    )
+    for spec, res in run_many(specs, workers=workers, desc=desc):
+        key = (spec.policy, spec.env_kwargs["n_robots"], spec.env_kwargs["comm_range"])
+        values[key]["convergence_time_s"].append(
+            res.convergence_time_s if res.converged else math.inf
+        )
+        values[key]["avoidance_time_per_robot_s"].append(res.collision_time_per_robot_s)
+        values[key]["conflicts_per_robot"].append(res.conflicts_per_robot)
+    return {k: {m: float(np.median(v[m])) for m in METRICS} for k, v in values.items()}
+
+
+def ablate(seeds: int, workers: int) -> None:
+    """Print each quirk's effect on the published cells (see the module docstring)."""
+    cells = load_cells(TABLES["published"][0])
+    base = _medians(cells, study_quirks(), seeds, workers, "study")
+    print("\n| quirk removed | strategy | time ratio | avoidance ratio | conflicts ratio |")
+    print("| --- | --- | --- | --- | --- |")
+    for quirk in study_quirks():
+        other = _medians(cells, study_quirks((quirk,)), seeds, workers, f"-{quirk}")
+        for strategy in SHORT:
+            ratios = []
+            for m in METRICS:
+                r = [other[k][m] / base[k][m] for k in base
+                     if k[0] == strategy and base[k][m] > 0 and math.isfinite(base[k][m])]
+                ratios.append(f"{np.median(r):.2f}" if r else "-")  # fmt: skip
+            print(f"| {quirk} | {SHORT[strategy]} | {' | '.join(ratios)} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--table", choices=[*TABLES, "both"], default="both")
     parser.add_argument("--csv", default=None, help="also write one row per episode here")
+    parser.add_argument("--ablate", action="store_true", help="measure each quirk's effect")
+    parser.add_argument("--substeps", type=int, default=10, help="physics substeps per tick")
     args = parser.parse_args()
     start = time.perf_counter()
+    if args.ablate:
+        ablate(args.seeds, args.workers)
+        print(f"\n{time.perf_counter() - start:.0f} s, load average {os.getloadavg()[0]:.2f}")
+        return
     rows: list[dict] = []
     for name in TABLES if args.table == "both" else [args.table]:
-        print_table(name, run_table(name, args.seeds, args.workers, rows))
+        print_table(name, run_table(name, args.seeds, args.workers, rows, args.substeps))
     if args.csv:
         with open(args.csv, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]))
             writer.writeheader()
             writer.writerows(rows)
-    print(f"\n{time.perf_counter() - start:.0f} s, {args.workers} workers, "
+    elapsed = time.perf_counter() - start
+    print(f"\n{args.substeps} substeps, {elapsed:.0f} s, {args.workers} workers, "
           f"load average {os.getloadavg()[0]:.2f}")  # fmt: skip
 
 

@@ -56,7 +56,7 @@ def test_infos_report_avoiding_and_contact(placed_env) -> None:
     r = ROBOT_RADIUS
     positions = [
         (0.0, 0.0),  # alone in the open
-        (2.0 - r - 0.02, 0.5),  # a wall 2 cm ahead of sensor 0
+        (2.0 - 0.025 - r - 0.02, 0.5),  # a wall (inner face at 1.975) 2 cm ahead of sensor 0
         (-1.0, -0.5),  # touching robot 3
         (-1.0 + 2 * r, -0.5),
     ]

@@ -21,12 +21,14 @@ from swarm_decision_env.sensors import proximity_and_contact
 
 R = ROBOT_RADIUS
 HALF = 2.0
+WALL = HALF - 0.025  # the walls' inner faces: boxes 0.05 m thick centred on +-2
 LIGHT = (0.0, 1.95)
+LIGHT_HEIGHT = 2.0
 FAR = [(-1.5, -0.5), (-1.0, -0.5)]  # spectators that see nothing of the robot under test
 
 
 def curve(d: float) -> float:
-    """The Khepera IV response of DESIGN.md section 2."""
+    """The Khepera IV plugin's proximity response (docs/environment.md)."""
     if d < 0.04:
         return 1.0
     if d > 0.12:
@@ -49,7 +51,7 @@ DISTANCES = [
 
 
 def test_wall_five_centimetres_ahead_of_sensor_0(placed_env) -> None:
-    x = HALF - R - 0.05  # sensor 0 sits on the body ring, facing +x
+    x = WALL - R - 0.05  # sensor 0 sits on the body ring, facing +x
     env = placed_env([(x, 0.0), *FAR], headings=[0.0, 0.0, 0.0])
     obs = _observe(env)
     reading = env.layout.field(obs, "proximity")[0, 0]
@@ -62,7 +64,7 @@ def test_wall_five_centimetres_ahead_of_sensor_0(placed_env) -> None:
 @pytest.mark.parametrize("k", [pytest.param(k, id=f"sensor{k}") for k in range(8)])
 def test_wall_ahead_of_each_sensor(placed_env, k: int, d: float) -> None:
     heading = -k * math.pi / 4.0  # turn the robot so that sensor k faces the wall x = +2
-    env = placed_env([(HALF - R - d, 0.0), *FAR], headings=[heading, 0.0, 0.0])
+    env = placed_env([(WALL - R - d, 0.0), *FAR], headings=[heading, 0.0, 0.0])
     prox = env.layout.field(_observe(env), "proximity")[0]
     assert prox[k] == pytest.approx(curve(d), rel=1e-5, abs=1e-6)
     assert prox[(k + 4) % 8] == 0.0  # the sensor facing away sees nothing
@@ -80,10 +82,10 @@ def test_robot_ahead_of_sensor_0(placed_env, d: float) -> None:
 def test_proximity_stays_within_zero_and_one() -> None:
     """The curve exceeds 1 above 0.04 m and dips below 0 near 0.12 m: readings are clamped."""
     d = np.linspace(0.0, 0.15, 601)
-    pos = np.stack([HALF - R - d, np.zeros_like(d)], axis=1)
+    pos = np.stack([WALL - R - d, np.zeros_like(d)], axis=1)
     # one robot per distance, each alone (its own call), heading +x
     readings = np.array(
-        [proximity_and_contact(p[None, :], np.zeros(1), HALF)[0][0, 0] for p in pos]
+        [proximity_and_contact(p[None, :], np.zeros(1), WALL)[0][0, 0] for p in pos]
     )
     assert readings.min() >= 0.0 and readings.max() <= 1.0
     assert np.all(np.diff(readings) <= 1e-7)  # non-increasing with distance
@@ -99,13 +101,13 @@ def test_proximity_stays_within_zero_and_one() -> None:
 )
 def test_contact_flag_between_robots(gap: float, touching: bool) -> None:
     pos = np.array([[0.0, 0.0], [2 * R + gap, 0.0], [1.0, 1.0]])
-    _, contact = proximity_and_contact(pos, np.zeros(3), HALF)
+    _, contact = proximity_and_contact(pos, np.zeros(3), WALL)
     assert contact.tolist() == [touching, touching, False]
 
 
 def test_contact_flag_at_the_wall() -> None:
-    pos = np.array([[HALF - R, 0.0], [0.0, -HALF + R + 0.01]])
-    _, contact = proximity_and_contact(pos, np.zeros(2), HALF)
+    pos = np.array([[WALL - R, 0.0], [0.0, -WALL + R + 0.01]])
+    _, contact = proximity_and_contact(pos, np.zeros(2), WALL)
     assert contact.tolist() == [True, False]
 
 
@@ -124,11 +126,57 @@ def test_sensor_facing_the_light_reads_highest(placed_env, where, k: int) -> Non
     to_light = math.atan2(LIGHT[1] - y, LIGHT[0] - x)
     env = placed_env([where, *FAR], headings=[to_light - k * math.pi / 4, 0.0, 0.0])
     light = env.layout.field(_observe(env), "light")[0]
+    # exp(-2 d / intensity 1000) for the 3D distance to the light, 2 m up.
+    strength = math.exp(-2.0 * math.dist((x, y, 0.0), (*LIGHT, LIGHT_HEIGHT)) / 1000.0)
     assert int(np.argmax(light)) == k
-    assert light[k] == pytest.approx(1.0, abs=1e-6)
-    assert light[(k + 1) % 8] == pytest.approx(0.5, abs=1e-5)  # 45 deg off: 1 - 2 (pi/4) / pi
+    assert light[k] == pytest.approx(strength, rel=1e-5)
+    assert light[(k + 1) % 8] == pytest.approx(0.5 * strength, rel=1e-4)  # 45 deg off
+    assert light[(k + 2) % 8] == 0.0  # 90 deg off
     assert light[(k + 4) % 8] == 0.0  # facing away
     assert np.all((light >= 0.0) & (light <= 1.0))
+
+
+def _lit_sensors(bearing_deg: float, index_quirk: bool) -> int:
+    from swarm_decision_env.sensors import light_readings
+
+    # The light far east of a lone robot at the origin; the robot turned so that the
+    # light is ``bearing_deg`` off its straight ahead (counter-clockwise).
+    heading = np.array([-math.radians(bearing_deg)])
+    light = light_readings(np.zeros((1, 2)), heading, np.array([100.0, 0.0]), 200.0, index_quirk)
+    return int((light[0] > 0).sum())
+
+
+@pytest.mark.parametrize("bearing", [0.0, 22.5, 45.0, 60.0, 90.0, 125.0, 180.0, -60.0, -100.0])
+def test_every_bearing_lights_three_or_four_sensors(bearing: float) -> None:
+    assert _lit_sensors(bearing, index_quirk=False) in (3, 4)
+
+
+@pytest.mark.parametrize(
+    ("bearing", "lit"),
+    [
+        pytest.param(0.0, 3, id="ahead"),
+        pytest.param(30.0, 3, id="30deg"),
+        pytest.param(55.0, 2, id="55deg-blind"),
+        pytest.param(90.0, 0, id="90deg-blind"),
+        pytest.param(-120.0, 2, id="-120deg-blind"),
+        pytest.param(180.0, 3, id="behind"),
+    ],
+)
+def test_light_index_quirk_blinds_half_the_bearings(bearing: float, lit: int) -> None:
+    # The plugin's centre sensor round(bearing / 15 deg) mod 8: from 52.5 to 127.5 deg
+    # on either side at most 2 sensors read anything.
+    assert _lit_sensors(bearing, index_quirk=True) == lit
+
+
+def test_a_robot_between_a_robot_and_the_light_occludes_it(placed_env) -> None:
+    # The light's segment rises 2 m over about 3.5 m: it clears a 0.0577 m body
+    # beyond 0.1 m, so only a robot close on the light's side casts a shadow.
+    env = placed_env([(0.0, -1.5), (0.0, -1.5 + 2 * R + 0.002), *FAR], headings=[0.0] * 4)
+    light = env.layout.field(_observe(env), "light")
+    assert not light[0].any()  # in the shadow of robot 1
+    assert light[1].any()
+    env = placed_env([(0.0, -1.5), (0.3, -1.5), *FAR], headings=[0.0] * 4)
+    assert env.layout.field(_observe(env), "light")[0].any()  # beside: no shadow
 
 
 def test_light_argmax_follows_heading(placed_env) -> None:

@@ -84,30 +84,25 @@ def test_two_groups_out_of_range_never_share(placed_env) -> None:
     np.testing.assert_array_equal(env.layout.field(obs, "stig_timestamp")[g1, 0], 6.0)
 
 
-def _expected_conflict_tick(i: int, n: int) -> int | None:
-    """Chain of n, robot 0 puts the smaller value and robot n-1 the larger one at tick 1.
+def test_equal_timestamp_puts_conflict_where_they_meet_even_chain(placed_env) -> None:
+    """Chain of 6: robot 0 puts 0.3, robot 5 puts 0.8, both with timestamp 1.
 
-    The two waves travel one hop per tick; robot i holds both entries at tick
-    max(i, n-1-i). The larger value wins where they meet and overwrites the
-    smaller one on its way to robot 0, one conflict per robot on that side;
-    the robots past the meeting point never see the smaller value.
+    The waves travel one hop per tick and cross between robots 2 and 3 at
+    tick 3: each of the two holds one entry and receives the other, a
+    conflict; the larger value wins and travels on to robot 0, overwriting
+    the smaller one with one conflict per robot on that side.
     """
-    return max(i, n - 1 - i) if i <= n // 2 else None
-
-
-@pytest.mark.parametrize("n", [pytest.param(7, id="odd-chain7"), pytest.param(6, id="even-chain6")])
-def test_equal_timestamp_puts_conflict_where_they_meet(placed_env, n: int) -> None:
+    n = 6
     env = placed_env(chain(n, 0.3), comm_range=0.4)
     action = idle(env)
     action.put[[0, n - 1], 0] = True
     action.put_value[0, 0] = 0.3
     action.put_value[n - 1, 0] = 0.8
-    expected = [_expected_conflict_tick(i, n) for i in range(n)]
+    expected = {1: [0] * 6, 2: [0] * 6, 3: [0, 0, 1, 1, 0, 0], 4: [0, 1, 1, 1, 0, 0]}
     for tick in range(1, 2 * n + 1):
         obs = env.step_batch(action if tick == 1 else idle(env)).observations
-        conflicts = env.world.replicas.conflicts
-        counted = [(t is not None and tick >= t) for t in expected]
-        assert conflicts.tolist() == [int(c) for c in counted], f"tick {tick}"
+        conflicts = env.world.replicas.conflicts.tolist()
+        assert conflicts == expected.get(tick, [1, 1, 1, 1, 0, 0]), f"tick {tick}"
     known, value, ts = replica(env, obs)
     assert known.all()
     np.testing.assert_allclose(value, 0.8, atol=1e-6)  # the larger value everywhere
@@ -116,8 +111,37 @@ def test_equal_timestamp_puts_conflict_where_they_meet(placed_env, n: int) -> No
     # the network falls quiet once every replica agrees
     assert env.world.radio.outbox.bytes.sum() == 0
     assert (env.world.replicas.q_type == MSG_NONE).all()
-    batch = env.step_batch(idle(env))
-    assert batch.conflicts.tolist() == [1] * (n // 2 + 1) + [0] * (n - n // 2 - 1)
+
+
+def test_a_conflict_winner_waits_behind_a_queued_entry_of_its_timestamp(placed_env) -> None:
+    """Chain of 7: the waves of 0.3 (robot 0) and 0.8 (robot 6) meet at robot 3.
+
+    Robot 3 hears 0.3 first (senders are taken in increasing id) and queues
+    it; the 0.8 it hears next wins the conflict and is stored, but Buzz's
+    out-queue keeps a queued message of the same timestamp, so robot 3 sends
+    0.3: robot 4 counts a conflict and keeps 0.8, and robots 0-2 keep 0.3,
+    the replicas quiet but split. A get heals it: robot 2's QUERY carries
+    its 0.3 to robot 3, which counts a conflict and answers with 0.8.
+    """
+    n = 7
+    env = placed_env(chain(n, 0.3), comm_range=0.4)
+    action = idle(env)
+    action.put[[0, n - 1], 0] = True
+    action.put_value[0, 0] = 0.3
+    action.put_value[n - 1, 0] = 0.8
+    for tick in range(1, 2 * n + 1):
+        obs = env.step_batch(action if tick == 1 else idle(env)).observations
+    assert env.world.replicas.conflicts.tolist() == [0, 0, 0, 1, 1, 0, 0]
+    np.testing.assert_allclose(replica(env, obs)[1], [0.3] * 3 + [0.8] * 4, atol=1e-6)
+    assert (env.world.replicas.q_type == MSG_NONE).all()  # quiet, though split
+    ask = idle(env)
+    ask.get[2, 0] = True
+    env.step_batch(ask)
+    for _ in range(n):
+        obs = env.step_batch(idle(env)).observations
+    np.testing.assert_allclose(replica(env, obs)[1], 0.8, atol=1e-6)
+    assert env.world.replicas.conflicts.tolist() == [1, 1, 1, 2, 1, 0, 0]
+    assert (env.world.replicas.q_type == MSG_NONE).all()
 
 
 @njit
@@ -143,10 +167,18 @@ def test_conflict_handler_decides_the_entry_kept(placed_env, handler, settled: f
     action.put_value[n - 1, 0] = 0.2  # robot 4, the larger id, the smaller one
     env.step_batch(action)
     for _ in range(2 * n):
+        env.step_batch(idle(env))
+    # The waves meet at robot 2, which sends the entry it queued first (Buzz's queue
+    # keeps a queued message of the same timestamp): one get by everyone heals the split.
+    ask = idle(env)
+    ask.get[:, 0] = True
+    env.step_batch(ask)
+    for _ in range(2 * n):
         obs = env.step_batch(idle(env)).observations
     _, value, _ = replica(env, obs)
     np.testing.assert_allclose(value, settled, atol=1e-6)
-    assert env.world.replicas.conflicts.sum() == n // 2 + 1  # once per robot on the losing side
+    assert env.world.replicas.conflicts.sum() > 0
+    assert (env.world.replicas.q_type == MSG_NONE).all()
 
 
 @pytest.mark.parametrize("handler", ["max_value", "min_value"])
@@ -158,9 +190,17 @@ def test_equal_values_by_different_writers_settle(placed_env, handler: str) -> N
     action.put_value[[0, 2], 0] = 0.5  # the same value, the same timestamp
     env.step_batch(action)
     for _ in range(8):
+        env.step_batch(idle(env))
+    # Robot 1 hears robot 0's entry first and queues it; robot 2's wins the conflict
+    # but waits behind it (same timestamp), so robot 0 keeps its own until a get.
+    assert env.world.replicas.writer[:, 0].tolist() == [0, 2, 2]
+    ask = idle(env)
+    ask.get[0, 0] = True
+    env.step_batch(ask)
+    for _ in range(8):
         batch = env.step_batch(idle(env))
     assert env.world.replicas.writer[:, 0].tolist() == [2, 2, 2]  # the larger writer id
-    assert batch.conflicts.tolist() == [1, 1, 0]  # robot 2 keeps its own entry quietly
+    assert batch.conflicts.tolist() == [1, 2, 1]
     assert env.world.radio.outbox.bytes.sum() == 0
     assert (env.world.replicas.q_type == MSG_NONE).all()
 

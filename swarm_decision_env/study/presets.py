@@ -9,7 +9,7 @@ from swarm_decision_env.study.spec import MapSpec, PolicyEntry, SpecError, Sweep
 HB_SIZES = [2, 4, 6, 10, 20, 40, 60, 80, 100, 120, 150]
 DOL_SIZES = [3, 6, 9, 12, 24, 36, 60, 81, 99, 120, 150]
 PAPER_RANGES = [0.4, 0.8, 1.2]
-PRESETS = ("paper", "quick", "smoke")
+PRESETS = ("paper", "paper-study", "quick", "smoke")
 
 
 def _study(name: str, seeds: int, hb: list[int], dol: list[int], ranges: list[float],
@@ -30,10 +30,13 @@ def _study(name: str, seeds: int, hb: list[int], dol: list[int], ranges: list[fl
 def preset(name: str) -> SweepSpec:
     """Return a built-in sweep.
 
-    - ``paper``: the study's grid (DESIGN.md section 2): Honey Bee and
+    - ``paper``: the study's grid (docs/environment.md): Honey Bee and
       Stigmergy over N in {2, ..., 150}, Division of Labor over
       N in {3, ..., 150}, R in {0.4, 0.8, 1.2}, 30 seeds, the full 6000 s
       limit and every other keyword at its reference default: 2,970 episodes.
+    - ``paper-study``: the same grid under ``profile="study"`` (every quirk
+      of the study's own stack on, docs/quirks.md): the study's world with
+      its bugs, to compare with ``paper`` on the corrected one.
     - ``quick``: a few minutes on 2 cores: N in {4, 20, 60, 120}
       (DoL {6, 24, 60, 120}), R in {0.4, 1.2}, 3 seeds, limit 600 s
       (6,000 ticks, a tenth of the study's): 72 episodes.
@@ -46,6 +49,9 @@ def preset(name: str) -> SweepSpec:
     if name == "paper":
         return _study("paper", 30, HB_SIZES, DOL_SIZES, PAPER_RANGES,
                       {"max_cycles": 60_000})
+    if name == "paper-study":
+        return _study("paper-study", 30, HB_SIZES, DOL_SIZES, PAPER_RANGES,
+                      {"max_cycles": 60_000, "profile": "study"})
     if name == "quick":
         return _study("quick", 3, [4, 20, 60, 120], [6, 24, 60, 120], [0.4, 1.2],
                       {"max_cycles": 6_000})

@@ -3,7 +3,9 @@
 The small engine behind ``swarm-decision compare`` and the benchmark tables:
 each :class:`EpisodeSpec` is one ``run_episode`` call; :func:`run_many` farms
 them out to ``workers`` processes (``concurrent.futures``) and yields the
-results as they finish.
+results as they finish. Before any timed episode the kernels are compiled
+or loaded once (:mod:`~swarm_decision_env.baselines.warmup`), so that the
+results' ``wall_time_s`` holds no compile time.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from typing import Any
 from tqdm import tqdm
 
 from swarm_decision_env.baselines.evaluate import EpisodeResult, run_episode
+from swarm_decision_env.baselines.warmup import distinct, warm_up, warm_worker
 
 
 @dataclass(frozen=True)
@@ -47,6 +50,7 @@ def run_many(
     workers: int = 2,
     progress: bool = True,
     desc: str = "episodes",
+    warm: bool = True,
 ) -> Iterator[tuple[EpisodeSpec, EpisodeResult]]:
     """Run every spec, ``workers`` at a time; yield (spec, result) as each finishes.
 
@@ -55,6 +59,8 @@ def run_many(
         workers: Worker processes (1 runs in this process, no pool).
         progress: Show a tqdm progress bar on stderr.
         desc: Label of the progress bar.
+        warm: Compile or load the kernels first (saying so on stderr on a
+            first run), in this process and in every worker, untimed.
 
     Raises:
         ValueError: If ``workers`` < 1.
@@ -63,6 +69,9 @@ def run_many(
     """
     if workers < 1:
         raise ValueError(f"workers={workers!r} is out of range: allowed >= 1")
+    settings = distinct((s.policy, s.policy_params, s.env_kwargs) for s in specs) if warm else []
+    if settings:
+        warm_up(settings)
     bar = tqdm(total=len(specs), desc=desc, disable=not progress, unit="ep")
     try:
         if workers == 1:
@@ -72,7 +81,10 @@ def run_many(
                 yield spec, result
             return
         workers = max(1, min(workers, len(specs)))
-        pool = ProcessPoolExecutor(max_workers=workers)
+        initargs: tuple[Any, ...] = (settings,) if settings else ()
+        pool = ProcessPoolExecutor(
+            max_workers=workers, initializer=warm_worker if settings else None, initargs=initargs
+        )
         try:
             futures = {pool.submit(run_spec, spec): spec for spec in specs}
             for future in as_completed(futures):

@@ -1,7 +1,8 @@
 """Behaviour primitives shared by the scripted strategies (and the learned modes).
 
 All functions work on arrays over robots and read observations by field name.
-They are the study's behaviours (its Approach section, DESIGN.md section 4):
+They are the study's behaviours (its Approach section; docs/baselines.md,
+"Shared behaviours"):
 
 - Collision avoidance (CA): obstacle vector = mean over the 8 proximity sensors
   of reading * (cos a, sin a); a robot drives its behaviour's goal only while

@@ -6,11 +6,15 @@ Use ``from swarm_decision_env import swarm_decision_v0`` then
 
 from __future__ import annotations
 
-from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.config import EnvConfig
-from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env import jit_cache
+
+jit_cache.configure()  # before any kernel is defined: numba reads the folder then
+
+from swarm_decision_env import swarm_decision_v0  # noqa: E402
+from swarm_decision_env.actions import SwarmAction  # noqa: E402
+from swarm_decision_env.config import EnvConfig  # noqa: E402
+from swarm_decision_env.env import BatchStep, SwarmDecisionEnv  # noqa: E402
+from swarm_decision_env.observation import ObservationLayout  # noqa: E402
 
 __version__ = "0.1.0"
 

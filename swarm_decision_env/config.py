@@ -26,7 +26,7 @@ PLACEMENTS = ("uniform", "normal")
 CONFLICT_HANDLERS = ("max_value", "min_value")
 RENDER_MODES = ("human", "rgb_array")
 
-# Khepera IV (DESIGN.md section 2).
+# Khepera IV, the study's robot (docs/environment.md, "The world").
 ROBOT_RADIUS = 0.0704
 WHEEL_DISTANCE = 0.1054
 ROBOT_MASS = 0.4

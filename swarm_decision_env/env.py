@@ -15,6 +15,7 @@ from swarm_decision_env.arena import ZONE_NAMES
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.metrics import MetricsTracker, avoiding
 from swarm_decision_env.observation import ObservationLayout, fill_observations
+from swarm_decision_env.state import StateLayout
 from swarm_decision_env.world import World
 
 _OPINION_NAMES: tuple[str | None, ...] = (None, "A", "B")
@@ -98,6 +99,14 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
     ``layout`` attribute) to read fields by name. With
     ``privileged_observations=True`` four more fields follow: x, y, cos, sin.
 
+    ## Global State
+
+    ``state()`` returns a float32 vector in ``state_space`` for centralised
+    critics: per robot position, heading, velocity, turn rate, declared
+    opinion, zone and stigmergy replica, then the floor qualities, the time
+    and a summary of the replicas (see :mod:`swarm_decision_env.state`; the
+    env's ``state_layout`` names the fields). No robot observes it.
+
     ## Rewards
 
     A team reward, the same for every robot, each tick: ``reward_time``
@@ -154,11 +163,21 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             privileged=cfg.privileged_observations,
             arena_half=cfg.arena_size / 2.0,
         )
+        self.state_layout = StateLayout(
+            n_robots=cfg.n_robots,
+            keys=cfg.stigmergy_keys,
+            arena_half=cfg.arena_size / 2.0,
+            max_speed=cfg.max_speed,
+            ticks_per_second=cfg.ticks_per_second,
+        )
+        self.state_space = self.state_layout.space()
         self._np_random, _ = seeding.np_random(None)
         self.world: World | None = None
         self.tracker: MetricsTracker | None = None
         self._renderer: Any = None
         self._last: BatchStep | None = None
+        self._displacement = np.zeros((cfg.n_robots, 2))
+        self._heading_change = np.zeros(cfg.n_robots)
         self._observation_spaces: dict[str, spaces.Box] = {}
         self._action_spaces: dict[str, spaces.Dict] = {}
 
@@ -212,6 +231,8 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         )
         self.agents = list(self.possible_agents)
         n = self.config.n_robots
+        self._displacement = np.zeros((n, 2))
+        self._heading_change = np.zeros(n)
         batch = self._batch(
             opinions=np.zeros(n, np.int8), rewards=0.0, terminated=False, truncated=False,
             avoid=avoiding(self.world.readings.proximity), episode=None,
@@ -262,7 +283,11 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         cfg = self.config
         action = action.validated(self.possible_agents, cfg.stigmergy_keys)
         conflicts_before = int(self.world.replicas.conflicts.sum())
+        position_before = self.world.positions.copy()
+        heading_before = self.world.headings.copy()
         readings = self.world.step(action)
+        self._displacement = self.world.positions - position_before
+        self._heading_change = self.world.headings - heading_before
         avoid = avoiding(readings.proximity)
         consensus = self.tracker.update(avoid, self.world.radio.outbox.bytes, action.opinion)
         n = cfg.n_robots
@@ -356,6 +381,32 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             for info in infos.values():
                 info["episode"] = dict(batch.episode)
         return infos
+
+    def state(self) -> np.ndarray:
+        """Return the global state, a float32 vector in ``state_space``.
+
+        For centralised critics; the layout is :attr:`state_layout`
+        (:mod:`swarm_decision_env.state`).
+
+        Raises:
+            RuntimeError: Before the first ``reset()``.
+        """
+        world, tracker, last = self.world, self.tracker, self._last
+        if world is None or tracker is None or last is None:
+            raise RuntimeError("call reset() before state()")
+        cfg = self.config
+        return self.state_layout.build(
+            position=last.position,
+            heading=last.heading,
+            displacement=self._displacement,
+            heading_change=self._heading_change,
+            opinion=last.opinion,
+            zone=last.zone,
+            known=world.replicas.known,
+            value=world.replicas.value,
+            rho=(cfg.rho_a, cfg.rho_b),
+            time_fraction=tracker.ticks / cfg.max_cycles,
+        )
 
     def render(self) -> np.ndarray | None:
         """Draw the arena: ``rgb_array`` returns an image, ``human`` shows a window."""

@@ -1,7 +1,7 @@
 """Virtual stigmergy (Pinciroli et al. 2016), the robots' replicated table.
 
 Each robot holds a replica with, per key, an entry (value, Lamport timestamp,
-writer id). The protocol (DESIGN.md section 3):
+writer id). The protocol (also in docs/environment.md, "The world"):
 
 - ``put(k, v)``: timestamp + 1 (1 for a new key), writer = self, queue a PUT.
 - ``get(k)``: the value is the local one (it is in the observation); a QUERY

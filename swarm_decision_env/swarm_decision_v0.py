@@ -3,6 +3,15 @@
 ``parallel_env(**kwargs)`` is the PettingZoo ParallelEnv; ``raw_env`` its AEC
 form through ``parallel_to_aec``; ``env`` adds the usual out-of-bounds and
 order-enforcing wrappers. Bump the suffix when behaviour changes.
+
+Importing this module (any import of ``swarm_decision_env`` does) registers
+both forms in PettingZoo's registry under ``swarm_decision_v0``::
+
+    import pettingzoo
+    import swarm_decision_env  # noqa: F401 - registers the env
+
+    env = pettingzoo.make("parallel", "swarm_decision_v0", n_robots=60)
+    aec = pettingzoo.make("aec", "swarm_decision_v0", n_robots=60)
 """
 
 from __future__ import annotations
@@ -33,17 +42,27 @@ def env(**kwargs: Any) -> AECEnv:
     return wrappers.OrderEnforcingWrapper(aec)
 
 
+ENV_ID = "swarm_decision_v0"
+
+
 def _register() -> None:
-    # PettingZoo 1.27 has no env registry; newer versions may (pettingzoo.utils.env_registry).
-    try:
-        from pettingzoo.utils import env_registry
-    except ImportError:
-        return
-    register = getattr(env_registry, "register", None)
-    if callable(register):
-        register("swarm_decision_v0", f"{__name__}:parallel_env")
+    """Register the parallel and AEC forms in PettingZoo's registry (PettingZoo >= 1.28).
+
+    ``pettingzoo.make("parallel", "swarm_decision_v0", n_robots=60)`` then
+    builds the env once ``swarm_decision_env`` has been imported (PettingZoo
+    finds no third-party env by itself).
+    """
+    import pettingzoo
+    from pettingzoo.env_registry.exceptions import PettingZooRegistryError
+
+    for env_type, factory in (("parallel", "parallel_env"), ("aec", "env")):
+        try:
+            pettingzoo.spec(env_type, ENV_ID)
+            continue  # registered already (a module reload)
+        except PettingZooRegistryError:
+            pettingzoo.register(env_type, ENV_ID, f"{__name__}:{factory}")
 
 
 _register()
 
-__all__ = ["env", "parallel_env", "raw_env"]
+__all__ = ["ENV_ID", "env", "parallel_env", "raw_env"]

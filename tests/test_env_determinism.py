@@ -7,7 +7,9 @@ gets and broadcasts) and compares every observation, reward, flag and info.
 Each tick is reduced to a SHA-256 digest of a canonical encoding, so a
 mismatch reports the first tick that differs. The same rollout also runs in
 two fresh interpreters with different ``PYTHONHASHSEED`` (this file is the
-script: ``python tests/test_env_determinism.py SEED TICKS``).
+script: ``python tests/test_env_determinism.py SEED TICKS``). A shorter
+rollout at N = 150 covers the large swarm (PettingZoo's own seed checker
+runs at N <= 20 only, see ``test_env_api.py``).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from swarm_decision_env import swarm_decision_v0
 
 TICKS = 500
 ENV_KWARGS: dict[str, Any] = {"n_robots": 20, "comm_range": 0.8, "packet_loss": 0.2}
+LARGE_KWARGS: dict[str, Any] = {"n_robots": 150, "comm_range": 1.2, "packet_loss": 0.2}
 
 
 def _canon(x: Any, h: Any) -> None:
@@ -82,9 +85,9 @@ def random_actions(rng: np.random.Generator, agents: list[str], keys: int) -> di
     }
 
 
-def rollout(seed: int, ticks: int = TICKS) -> list[str]:
+def rollout(seed: int, ticks: int = TICKS, env_kwargs: dict[str, Any] | None = None) -> list[str]:
     """Run one episode with seeded random actions; return one digest per tick."""
-    env = swarm_decision_v0.parallel_env(**ENV_KWARGS)
+    env = swarm_decision_v0.parallel_env(**(ENV_KWARGS if env_kwargs is None else env_kwargs))
     observations, infos = env.reset(seed=seed)
     rng = np.random.default_rng(1000)  # the same actions for every env seed
     h = hashlib.sha256()
@@ -107,6 +110,14 @@ def test_same_seed_same_episode() -> None:
     one = rollout(seed=7)
     two = rollout(seed=7)
     assert _first_difference(one, two) is None
+
+
+def test_same_seed_same_episode_at_n150() -> None:
+    one = rollout(seed=7, ticks=150, env_kwargs=LARGE_KWARGS)
+    two = rollout(seed=7, ticks=150, env_kwargs=LARGE_KWARGS)
+    assert _first_difference(one, two) is None
+    other = rollout(seed=8, ticks=5, env_kwargs=LARGE_KWARGS)
+    assert all(x != y for x, y in zip(one, other, strict=False))
 
 
 def test_other_seed_other_episode() -> None:

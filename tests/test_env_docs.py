@@ -175,3 +175,38 @@ def test_environment_md_argument_table_matches_the_config() -> None:
     assert [r[0] for r in rows] == list(fields), "documented arguments differ from EnvConfig"
     for name, _type, default, _meaning in rows:
         assert ast.literal_eval(default) == fields[name].default, name
+
+
+def tables(text: str, *header: str) -> list[list[list[str]]]:
+    """Every markdown table with this exact header, in order."""
+    found, rest = [], text
+    while True:
+        try:
+            rows = table(rest, *header)
+        except AssertionError:
+            return found
+        found.append(rows)
+        head = "| " + " | ".join(header) + " |"
+        rest = rest[rest.index(head) + len(head) :]
+
+
+@pytest.mark.parametrize("source", ["state.py", "docs/environment.md"])
+@pytest.mark.parametrize("keys", [pytest.param(k, id=f"K{k}") for k in (1, 2, 3)])
+def test_state_tables_match_the_state_layout(source: str, keys: int) -> None:
+    from swarm_decision_env import state
+
+    if source == "state.py":
+        found = tables(state.__doc__ or "", "field", "size", "meaning", "low", "high")
+    else:
+        found = tables(DOCS.read_text(), "state field", "size", "meaning", "bounds")
+    assert len(found) == 2, "a per-robot table and a shared one"
+    env = swarm_decision_v0.parallel_env(n_robots=3, stigmergy_keys=keys)
+    layout = env.state_layout
+    for rows, part in zip(found, (layout.robot, layout.shared), strict=True):
+        assert [r[0] for r in rows] == list(part.sizes)
+        for row in rows:
+            assert (keys if row[1] == "K" else int(row[1])) == part.sizes[row[0]], row[0]
+    assert env.state_space.shape == (3 * layout.robot.size + layout.shared.size,)
+    f = re.search(r"F = (\d+) \+ (\d+) K", DOCS.read_text() if source != "state.py" else
+                  state.__doc__ or "")  # fmt: skip
+    assert f and int(f[1]) + int(f[2]) * keys == layout.robot.size

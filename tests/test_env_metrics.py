@@ -2,7 +2,7 @@
 
 A robot is avoiding when its obstacle vector, the mean over the 8 sensors of
 reading * (cos a, sin a), is at least 0.10 long or points more than 7.5 deg
-off straight ahead (DESIGN.md section 4).
+off straight ahead (the study's collision avoidance, docs/baselines.md).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Virtual stigmergy (DESIGN.md section 3) on robots standing at known places.
+"""Virtual stigmergy (docs/environment.md's protocol) on robots standing at known places.
 
 Robots are put in chains spaced under the radio range R but over R / 2, so
 each hears only its chain neighbours, or in groups out of each other's range,

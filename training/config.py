@@ -44,7 +44,7 @@ except ModuleNotFoundError:  # Python 3.10: tomli is the same parser
 PPO_DEFAULTS: dict[str, Any] = {
     "learning_rate": 3e-4,
     "n_steps": 64,
-    "batch_size": 1536,
+    "batch_size": 0,  # 0: a quarter of the rollout (see TrainConfig.batch_size)
     "n_epochs": 5,
     "gamma": 0.98,
     "gae_lambda": 0.95,
@@ -121,6 +121,21 @@ class TrainConfig:
             wrapper["rho_pairs"] = None
         return {**wrapper, **self.env}
 
+    def batch_size(self) -> int:
+        """Return PPO's mini-batch size (``[ppo] batch_size``; 0 means a quarter of the rollout).
+
+        The default 0 picks ``n_steps * copies * n_robots / 4``: four whole
+        mini-batches per epoch whenever the rollout is a multiple of 4 (it is
+        with the default ``n_steps = 64``), so PPO never warns of a truncated
+        one at any swarm size. For the documented run (N = 24, 4 copies) it is
+        1536.
+        """
+        size = int(self.ppo["batch_size"])
+        if size > 0:
+            return size
+        n_robots = EnvConfig.from_kwargs(**self.env).n_robots
+        return max(int(self.ppo["n_steps"]) * self.copies * n_robots // 4, 2)
+
     def pinned(self) -> TrainConfig:
         """Return a copy whose ``[env]`` lists every env keyword, defaults resolved.
 
@@ -133,6 +148,7 @@ class TrainConfig:
         env = {k: v for k, v in resolved.items() if isinstance(v, bool | int | float | str)}
         data = self.as_dict()
         data["env"] = env
+        data["ppo"]["batch_size"] = self.batch_size()
         return TrainConfig.from_dict(data)
 
     def as_dict(self) -> dict[str, Any]:

@@ -80,6 +80,7 @@ def build_model(config: TrainConfig, tensorboard: str | None = None) -> Any:
     torch.set_num_threads(config.torch_threads)
     venv = make_vec_env(config.env_kwargs(), copies=config.copies)
     ppo = dict(config.ppo)
+    ppo["batch_size"] = config.batch_size()
     net_arch = list(ppo.pop("net_arch"))
     return PPO(
         "MlpPolicy",
@@ -149,16 +150,27 @@ def _progress_callback(total: int) -> Any:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the training flags to ``parser``."""
-    parser.add_argument("--config", type=Path, help="TOML config file (defaults otherwise)")
-    parser.add_argument("--seed", type=int, help="seed of the run (overrides the config)")
-    parser.add_argument("--total-timesteps", type=int, help="robot-decisions to train for")
-    parser.add_argument("--copies", type=int, help="env copies in the VecEnv")
-    parser.add_argument("--out", type=str, help="run folder (overrides out_dir)")
+    parser.add_argument(
+        "--config", type=Path,
+        help="TOML config file (default: the built-in defaults; training/configs/small.toml "
+        "trains in about a minute)",
+    )  # fmt: skip
+    parser.add_argument("--seed", type=int, help="seed of the run (default: the config's, 0)")
+    parser.add_argument(
+        "--total-timesteps", type=int,
+        help="robot-decisions to train for (default: the config's, 400000)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--copies", type=int, help="env copies in the VecEnv (default: the config's, 4)"
+    )
+    parser.add_argument(
+        "--out", type=str, help="run folder (default: the config's out_dir, runs/ppo)"
+    )
     parser.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE",
         help="override any config key, dotted, TOML value: env.n_robots=12, ppo.learning_rate=1e-3",
     )  # fmt: skip
-    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--quiet", action="store_true", help="print no progress lines")
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:

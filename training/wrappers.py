@@ -1,8 +1,9 @@
 """The learnable interface: a PettingZoo ParallelEnv wrapper around the env.
 
 :class:`LearnableSwarmEnv` wraps :class:`~swarm_decision_env.env.SwarmDecisionEnv`
-(it builds the env from its keywords, so copies pickle through ``EzPickle``)
-and changes only the interface a network learns on:
+(pass an env, ``LearnableSwarmEnv(env)``, or its keywords,
+``LearnableSwarmEnv(n_robots=24)``; both pickle through ``EzPickle``) and
+changes only the interface a network learns on:
 
 - observations: the on-board features of :mod:`swarm_decision_env.training.features`;
 - actions: a flat mode of :mod:`swarm_decision_env.training.modes`, each
@@ -22,6 +23,8 @@ Every robot lives all episode and every robot has the same spaces, as
 SuperSuit's ``pettingzoo_env_to_vec_env_v1`` requires. The last step's infos
 carry the env's episode metrics under ``"swarm_episode"`` and SB3's
 ``"TimeLimit.truncated"`` flag, so PPO bootstraps truncated episodes.
+``state()`` and ``state_space`` are the wrapped env's global state, for a
+centralised critic.
 """
 
 from __future__ import annotations
@@ -54,10 +57,29 @@ def _check_pairs(rho_pairs: Sequence[Sequence[float]] | None) -> list[tuple[floa
     return [(p[0], p[1]) for p in pairs]
 
 
+def _given_env(env: Any, env_kwargs: dict[str, Any]) -> SwarmDecisionEnv | None:
+    if env is None:
+        return None
+    inner = getattr(env, "unwrapped", env)
+    if not isinstance(inner, SwarmDecisionEnv):
+        raise TypeError(
+            f"LearnableSwarmEnv wraps a SwarmDecisionEnv (or takes its keywords), "
+            f"got {type(env).__name__}; a mode is a keyword: mode='goal'"
+        )
+    if env_kwargs:
+        raise TypeError(
+            f"pass either an env or env keywords, not both (got {sorted(env_kwargs)})"
+        )
+    return inner
+
+
 class LearnableSwarmEnv(ParallelEnv, EzPickle):
     """The env behind a flat, learnable interface (features in, modes out).
 
     Args:
+        env: The env to wrap (default: one built from ``env_kwargs``). With
+            ``rho_pairs``, the pairs other than its own run on copies of it
+            with those fill ratios.
         mode: ``"primitives"`` (MultiDiscrete) or ``"goal"`` (Box); see
             :mod:`swarm_decision_env.training.modes`.
         decision_period: Env ticks per wrapper step (each decision is held).
@@ -67,8 +89,12 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         reward_opinion_wrong: Per-robot reward per tick declaring the worse zone.
         rho_pairs: Per-episode (rho_a, rho_b) drawn uniformly from this list
             (None: the env's own ``rho_a``, ``rho_b``).
-        **env_kwargs: Keywords of the env (:class:`EnvConfig`); unknown names
-            raise ``TypeError``.
+        **env_kwargs: Keywords of the env (:class:`EnvConfig`) when no ``env``
+            is given; unknown names raise ``TypeError``.
+
+    Raises:
+        TypeError: For an ``env`` that is not a :class:`SwarmDecisionEnv`,
+            or an ``env`` together with env keywords.
     """
 
     metadata = {
@@ -79,6 +105,8 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
 
     def __init__(
         self,
+        env: SwarmDecisionEnv | None = None,
+        *,
         mode: str = "primitives",
         decision_period: int = 10,
         samples: int = 50,
@@ -89,9 +117,9 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         **env_kwargs: Any,
     ) -> None:
         EzPickle.__init__(
-            self, mode=mode, decision_period=decision_period, samples=samples, avoidance=avoidance,
-            reward_undecided=reward_undecided, reward_opinion_wrong=reward_opinion_wrong,
-            rho_pairs=rho_pairs, **env_kwargs,
+            self, env, mode=mode, decision_period=decision_period, samples=samples,
+            avoidance=avoidance, reward_undecided=reward_undecided,
+            reward_opinion_wrong=reward_opinion_wrong, rho_pairs=rho_pairs, **env_kwargs,
         )  # fmt: skip
         for name, value in (
             ("reward_undecided", reward_undecided),
@@ -99,11 +127,18 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         ):
             if not math.isfinite(value):
                 raise ValueError(f"{name}={value!r} must be finite")
-        base = EnvConfig.from_kwargs(**env_kwargs)
+        given = _given_env(env, env_kwargs)
+        base = given.config if given is not None else EnvConfig.from_kwargs(**env_kwargs)
         pairs = _check_pairs(rho_pairs) or [(base.rho_a, base.rho_b)]
         self.rho_pairs = pairs
-        self.envs = [SwarmDecisionEnv(**{**env_kwargs, "rho_a": a, "rho_b": b}) for a, b in pairs]
+        kwargs = base.as_kwargs() if given is not None else env_kwargs
+        self.envs = [
+            given if given is not None and (a, b) == (base.rho_a, base.rho_b)
+            else SwarmDecisionEnv(**{**kwargs, "rho_a": a, "rho_b": b})
+            for a, b in pairs
+        ]  # fmt: skip
         self.env = self.envs[0]
+        self.state_space = self.env.state_space
         self.controller = Controller(mode, decision_period, samples, avoidance)
         self.mode = mode
         self.reward_undecided = float(reward_undecided)
@@ -191,6 +226,10 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
             dict.fromkeys(agents, step.truncated),
             infos,
         )
+
+    def state(self) -> np.ndarray:
+        """Return the wrapped env's global state (see :mod:`swarm_decision_env.state`)."""
+        return self.env.state()
 
     def _split(self, features: np.ndarray) -> dict[str, np.ndarray]:
         return dict(zip(self.possible_agents, features, strict=True))

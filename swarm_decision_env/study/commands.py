@@ -9,6 +9,8 @@ Examples::
     swarm-decision report results/
 
 The same commands run as ``python -m swarm_decision_env.study ...``.
+Registering them imports nothing of the ``study`` extra (pandas, pyarrow,
+matplotlib): each command imports what it needs when it runs.
 """
 
 from __future__ import annotations
@@ -19,20 +21,36 @@ from collections.abc import Sequence
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from swarm_decision_env.cli import add_command
 from swarm_decision_env.study.presets import PRESETS
-from swarm_decision_env.study.results import ResultsError
-from swarm_decision_env.study.spec import SpecError
+
+
+def _warm_up(spec: Any) -> None:
+    """Compile or load the kernels once in the driver, untimed, saying so on a first run.
+
+    The workers then load them from the cache instead of each compiling them.
+    A setting that cannot run is left to the sweep, which reports it.
+    """
+    from swarm_decision_env.baselines.warmup import warm_up
+
+    settings = [(t.policy, t.params, t.env) for t in spec.tasks()]
+    try:
+        warm_up(settings)
+    except Exception:  # noqa: BLE001 - the sweep validates and reports
+        return
 
 
 def _sweep(args: argparse.Namespace) -> int:
     from swarm_decision_env.study.presets import preset
+    from swarm_decision_env.study.results import ResultsError
     from swarm_decision_env.study.runner import run_sweep
-    from swarm_decision_env.study.spec import load_spec
+    from swarm_decision_env.study.spec import SpecError, load_spec
 
     try:
         spec = load_spec(args.spec) if args.spec else preset(args.preset)
         if args.maps:
             spec = spec.with_maps(True)
+        _warm_up(spec)
         summary = run_sweep(
             spec,
             args.out,
@@ -64,9 +82,10 @@ def _sweep(args: argparse.Namespace) -> int:
 
 def _plot(args: argparse.Namespace) -> int:
     from swarm_decision_env.study.figures import plot
+    from swarm_decision_env.study.results import ResultsError
 
     try:
-        paths = plot(args.results)
+        paths = plot(args.results, workers=args.workers)
     except ResultsError as exc:
         print(f"swarm-decision plot: error: {exc}", file=sys.stderr)
         return 2
@@ -76,6 +95,7 @@ def _plot(args: argparse.Namespace) -> int:
 
 def _report(args: argparse.Namespace) -> int:
     from swarm_decision_env.study.report import write_report
+    from swarm_decision_env.study.results import ResultsError
 
     try:
         path = write_report(args.results)
@@ -88,8 +108,8 @@ def _report(args: argparse.Namespace) -> int:
 
 def register(subparsers: Any) -> None:
     """Add ``sweep``, ``plot`` and ``report`` to the ``swarm-decision`` parser."""
-    p = subparsers.add_parser(
-        "sweep", help="run a sweep of episodes into a Parquet results folder",
+    p = add_command(
+        subparsers, "sweep", help="run a sweep of episodes into a Parquet results folder",
         description="Run policy x env keywords x seeds; resumes, skipping rows already there.",
     )
     src = p.add_mutually_exclusive_group(required=True)
@@ -109,11 +129,14 @@ def register(subparsers: Any) -> None:
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=_sweep)
 
-    p = subparsers.add_parser("plot", help="draw the study's figures from a results folder")
+    p = add_command(subparsers, "plot", help="draw the study's figures from a results folder")
     p.add_argument("results", help="results folder written by `sweep`")
+    p.add_argument("--workers", type=int, default=2, help="processes drawing the map figures")
     p.set_defaults(func=_plot)
 
-    p = subparsers.add_parser("report", help="write a Markdown report checking the findings")
+    p = add_command(
+        subparsers, "report", help="write a Markdown report checking the findings"
+    )
     p.add_argument("results", help="results folder written by `sweep`")
     p.set_defaults(func=_report)
 

@@ -3,19 +3,25 @@
 - ``fig3_metrics``: convergence time, collision-avoidance time per robot and
   stigmergy conflicts per robot against N, a column per strategy, one line
   per radio range R (median over seeds, band from the 25th to the 75th
-  percentile). Runs that did not converge are left out of the time line and
-  drawn as crosses at the time limit, labelled with how many of the seeds
-  failed.
-- ``stagnation_<label>_R<r>`` (Figs. 4-5): the stagnation heatmap, mean over
-  seeds, a row per interval, a column per N, one colour scale per figure.
-- ``movement_<label>_R<r>`` (Fig. 6): the movement-change gridmap as quivers,
-  a row per robot subset, a column per N, over the ``end`` interval (or the
-  last one recorded).
+  percentile). Each row shares its y-axis, so strategies compare by eye, and
+  is drawn on a log scale when its values span more than
+  :data:`LOG_SPAN` (symmetric log when some are 0). The time line is the
+  median of the runs that converged; runs that did not are drawn as crosses
+  along the top of the axes, labelled "failed/seeds", whatever the time
+  limit, so they never squash the rest of the axis.
+- ``stagnation_<label>_R<r>`` and ``movement_<label>_R<r>`` (Figs. 4-6):
+  see :mod:`swarm_decision_env.study.map_figures`.
+
+``plot`` writes ``figures/manifest.json`` beside them: the files and a digest
+of the rows and maps they were drawn from, so ``report`` reuses figures that
+are up to date instead of drawing them again.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import hashlib
+import json
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,17 +31,24 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
 
-from swarm_decision_env.study.maps import aggregate, load_maps  # noqa: E402
-from swarm_decision_env.study.results import ResultsDir  # noqa: E402
+from swarm_decision_env.names import STRATEGY_ORDER, display_name  # noqa: E402
+from swarm_decision_env.study.results import MAPS, ROWS, ResultsDir  # noqa: E402
 
 FIGURES = "figures"
+MANIFEST = "manifest.json"
+FORMATS = ("png", "pdf")
+DPI = 100
+LOG_SPAN = 30.0  # a row whose positive values span more than this ratio gets a log axis
 METRICS = (
     ("convergence_time_s", "convergence time (s)"),
     ("collision_time_per_robot_s", "avoidance time per robot (s)"),
     ("conflicts_per_robot", "conflicts per robot"),
 )
-STRATEGY_ORDER = ("honey_bee", "stigmergy", "division_of_labor")
+_FAIL_Y = 0.95  # axes fraction of the first row of failure crosses
+_FAIL_STEP = 0.11  # axes fraction between the rows of crosses of two ranges
 
 
 def ok_rows(df: pd.DataFrame) -> pd.DataFrame:
@@ -50,170 +63,262 @@ def labels_in_order(df: pd.DataFrame) -> list[str]:
     return known + sorted(s for s in labels if s not in known)
 
 
-def _save(fig: Any, folder: Path, name: str) -> list[Path]:
+def save(fig: Any, folder: Path, name: str, formats: Sequence[str] = FORMATS) -> list[Path]:
+    """Write ``fig`` as ``<folder>/<name>.<ext>`` for each format; close it."""
     paths = []
-    for ext in ("png", "pdf"):
+    for ext in formats:
         p = folder / f"{name}.{ext}"
-        fig.savefig(p, dpi=120, bbox_inches="tight")
+        fig.savefig(p, dpi=DPI)
         paths.append(p)
     plt.close(fig)
     return paths
 
 
-def fig3(df: pd.DataFrame, folder: Path) -> list[Path]:
+def panel_grid(
+    rows: int, cols: int, panel: tuple[float, float], margins: tuple[float, float, float, float],
+    gaps: tuple[float, float] = (0.25, 0.3), **subplot_kw: Any,
+) -> tuple[Any, np.ndarray]:
+    """A figure of rows x cols panels of a fixed size in inches, laid out once.
+
+    A fixed layout (no ``constrained`` or ``tight`` pass at save time) keeps
+    drawing fast: those passes measure every tick label again and again.
+
+    Args:
+        rows: Panel rows.
+        cols: Panel columns.
+        panel: Width and height of one panel in inches.
+        margins: Left, right, bottom, top margins in inches.
+        gaps: Horizontal and vertical gaps between panels in inches.
+        **subplot_kw: Passed to ``Figure.subplots`` (``sharex``, ``sharey``).
+
+    Returns:
+        The figure and a 2-D array of axes.
+    """
+    (pw, ph), (left, right, bottom, top), (gw, gh) = panel, margins, gaps
+    width = left + right + cols * pw + (cols - 1) * gw
+    height = bottom + top + rows * ph + (rows - 1) * gh
+    fig = plt.figure(figsize=(width, height))
+    axes = fig.subplots(
+        rows, cols, squeeze=False,
+        gridspec_kw={"left": left / width, "right": 1 - right / width,
+                     "bottom": bottom / height, "top": 1 - top / height,
+                     "wspace": gw / pw, "hspace": gh / ph},
+        **subplot_kw,
+    )  # fmt: skip
+    return fig, axes
+
+
+def axis_scale(values: Iterable[float]) -> tuple[str, dict[str, float]]:
+    """Choose the y scale of a row of panels from every value drawn in it.
+
+    Returns:
+        ``("linear", {})`` when the positive values span at most
+        :data:`LOG_SPAN`, ``("log", {})`` above that, or
+        ``("symlog", {"linthresh": ...})`` when some values are 0 too.
+    """
+    v = np.asarray(list(values), np.float64)
+    v = v[np.isfinite(v)]
+    pos = v[v > 0]
+    if pos.size == 0 or pos.max() / pos.min() <= LOG_SPAN:
+        return "linear", {}
+    if (v <= 0).any():
+        return "symlog", {"linthresh": float(10 ** np.floor(np.log10(pos.min())))}
+    return "log", {}
+
+
+def _quantiles(values: pd.DataFrame, col: str) -> pd.DataFrame:
+    return values.groupby("n_robots")[col].quantile([0.25, 0.5, 0.75]).unstack()
+
+
+def _failures(cur: pd.DataFrame) -> pd.DataFrame:
+    counts = cur.groupby("n_robots")["converged"].agg(["size", "sum"])
+    return counts[counts["sum"] < counts["size"]]
+
+
+def fig3(df: pd.DataFrame, folder: Path, formats: Sequence[str] = FORMATS) -> list[Path]:
     """Draw the metrics against N (the paper's Fig. 3)."""
     labels = labels_in_order(df)
     ranges = sorted(df["comm_range"].unique())
-    colors = plt.get_cmap("viridis")(np.linspace(0.1, 0.85, max(len(ranges), 1)))
-    fig, axes = plt.subplots(
-        len(METRICS), len(labels), figsize=(4.2 * len(labels), 9), squeeze=False, sharex="col"
-    )
-    for j, label in enumerate(labels):
-        sub = df[df["label"] == label]
-        for i, (col, title) in enumerate(METRICS):
+    middle = float(df["n_robots"].min() + df["n_robots"].max()) / 2.0
+    colors = plt.get_cmap("viridis")(np.linspace(0.1, 0.8, max(len(ranges), 1)))
+    fig, axes = panel_grid(
+        len(METRICS), len(labels), panel=(3.3, 2.2), margins=(0.9, 0.2, 0.95, 0.95),
+        gaps=(0.2, 0.3), sharex=True, sharey="row",
+    )  # fmt: skip
+    for i, (col, title) in enumerate(METRICS):
+        drawn: list[float] = []
+        failed_any = False
+        for j, label in enumerate(labels):
             ax = axes[i][j]
-            for r, color in zip(ranges, colors, strict=True):
+            sub = df[df["label"] == label]
+            for k, (r, color) in enumerate(zip(ranges, colors, strict=True)):
                 cur = sub[sub["comm_range"] == r]
                 if cur.empty:
                     continue
                 vals = cur[cur["converged"]] if col == "convergence_time_s" else cur
-                g = vals.groupby("n_robots")[col]
                 if len(vals):
-                    q = g.quantile([0.25, 0.5, 0.75]).unstack()
-                    ax.plot(q.index, q[0.5], "o-", color=color, ms=3, label=f"R = {r} m")
-                    ax.fill_between(q.index, q[0.25], q[0.75], color=color, alpha=0.2)
+                    q = _quantiles(vals, col)
+                    ax.plot(q.index, q[0.5], "o-", color=color, ms=3, lw=1.4)
+                    ax.fill_between(q.index, q[0.25], q[0.75], color=color, alpha=0.2, lw=0)
+                    drawn += q.to_numpy().ravel().tolist()
                 if col == "convergence_time_s":
-                    fails = cur.groupby("n_robots")["converged"].agg(["size", "sum"])
-                    fails = fails[fails["sum"] < fails["size"]]
-                    limit = cur.groupby("n_robots")["max_cycles"].max() / 10.0
-                    for n, f in fails.iterrows():
-                        ax.plot(n, limit[n], "x", color=color, ms=7, mew=2)
-                        ax.annotate(
-                            f"{int(f['size'] - f['sum'])}/{int(f['size'])}",
-                            (n, limit[n]), fontsize=7, color=color,
-                            xytext=(2, 3), textcoords="offset points",
-                        )
+                    fails = _failures(cur)
+                    failed_any |= not fails.empty
+                    _draw_failures(ax, fails, color, _FAIL_Y - k * _FAIL_STEP, middle)
             if i == 0:
-                ax.set_title(label)
+                ax.set_title(display_name(label))
             if j == 0:
                 ax.set_ylabel(title)
             if i == len(METRICS) - 1:
                 ax.set_xlabel("N (robots)")
             ax.grid(alpha=0.3)
-    if axes[0][0].get_legend_handles_labels()[0]:
-        axes[0][0].legend(fontsize=8, title="x: not converged (at limit)", title_fontsize=7)
-    fig.suptitle("Scalability metrics (median over seeds, IQR band)")
-    return _save(fig, folder, "fig3_metrics")
-
-
-def _map_groups(df: pd.DataFrame, results: ResultsDir) -> dict[tuple[str, float], dict[int, Any]]:
-    groups: dict[tuple[str, float], dict[int, Any]] = {}
-    for (label, r, n), rows in df.groupby(["label", "comm_range", "n_robots"]):
-        paths = [results.map_path(k) for k in rows["config_hash"] if results.has_maps(k)]
-        if paths:
-            groups.setdefault((str(label), float(r)), {})[int(n)] = aggregate(
-                load_maps(p) for p in paths
-            )
-    return groups
-
-
-def stagnation_figure(label: str, r: float, by_n: dict[int, Any], folder: Path) -> list[Path]:
-    """Draw the stagnation heatmaps of one strategy and range (Figs. 4-5)."""
-    ns = sorted(by_n)
-    intervals = list(by_n[ns[0]]["stagnation"])
-    vmax = max(float(np.max(by_n[n]["stagnation"][iv])) for n in ns for iv in intervals) or 1.0
-    fig, axes = plt.subplots(
-        len(intervals), len(ns), figsize=(2.6 * len(ns) + 1, 2.6 * len(intervals)), squeeze=False
+            ax.margins(x=0.08)
+        scale, kwargs = axis_scale(drawn)
+        for ax in axes[i]:
+            ax.set_yscale(scale, **kwargs)
+        if scale != "linear":  # plain numbers (10, 100, 1000), no minor labels
+            axes[i][0].yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))
+            axes[i][0].yaxis.set_minor_formatter(NullFormatter())
+        if scale == "linear":
+            axes[i][0].set_ylim(bottom=0)
+        if col == "convergence_time_s" and failed_any:
+            _leave_room_on_top(axes[i][0], len(ranges))
+    handles = [Line2D([], [], color=c, marker="o", ms=3, label=f"R = {r} m")
+               for r, c in zip(ranges, colors, strict=True)]  # fmt: skip
+    handles.append(Line2D([], [], color="0.3", marker="x", ls="", ms=7, mew=2,
+                          label="did not converge within the limit (failed/seeds)"))  # fmt: skip
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
+               frameon=False, bbox_to_anchor=(0.5, 0.0))  # fmt: skip
+    fig.suptitle(
+        "Scalability metrics against N\nmedian over seeds, band 25th-75th percentile; "
+        "time over the runs that converged",
+        fontsize=11,
     )
-    im = None
-    for i, iv in enumerate(intervals):
-        for j, n in enumerate(ns):
-            ax = axes[i][j]
-            agg = by_n[n]
-            im = ax.imshow(agg["stagnation"][iv], origin="lower", extent=tuple(agg["extent"]),
-                           cmap="inferno", vmin=0.0, vmax=vmax)
-            x0, x1, y0, y1 = agg["extent"]
-            for edge in (-1.0, 1.0):  # the nest's borders with zones B and A
-                ax.axhline(edge * (y1 - y0) / 4.0, color="white", lw=0.5, ls="--", alpha=0.6)
-            ax.set_xticks([])
-            ax.set_yticks([])
-            if i == 0:
-                ax.set_title(f"N = {n} ({agg['seeds']} seeds)", fontsize=9)
-            if j == 0:
-                ax.set_ylabel(iv)
-    assert im is not None
-    fig.colorbar(im, ax=axes, shrink=0.8, label="stagnating robot-ticks per cell")
-    fig.suptitle(f"Stagnation heatmap: {label}, R = {r} m")
-    return _save(fig, folder, f"stagnation_{label}_R{r}")
+    return save(fig, folder, "fig3_metrics", formats)
 
 
-def movement_figure(label: str, r: float, by_n: dict[int, Any], folder: Path) -> list[Path]:
-    """Draw the movement-change quivers of one strategy and range (Fig. 6)."""
-    ns = sorted(by_n)
-    keys = list(by_n[ns[0]]["movement"])
-    intervals = list(dict.fromkeys(iv for _, iv in keys))
-    interval = "end" if "end" in intervals else intervals[-1]
-    subsets = list(dict.fromkeys(s for s, iv in keys if iv == interval))
-    fig, axes = plt.subplots(
-        len(subsets), len(ns), figsize=(2.8 * len(ns), 2.8 * len(subsets)), squeeze=False
-    )
-    # One arrow scale per figure: the 90th percentile of the cells' mean
-    # displacements spans 0.9 cell (a few sparse cells would dwarf the rest).
-    lengths = [np.hypot(u, v)[c > 0] for n in ns for s in subsets
-               for u, v, c in [by_n[n]["movement"][(s, interval)]]]
-    pooled = np.concatenate(lengths) if lengths else np.zeros(0)
-    typical = float(np.percentile(pooled, 90)) if pooled.size else 1.0
-    for i, s in enumerate(subsets):
-        for j, n in enumerate(ns):
-            ax = axes[i][j]
-            agg = by_n[n]
-            u, v, count = agg["movement"][(s, interval)]
-            x0, x1, y0, y1 = agg["extent"]
-            side = u.shape[0]
-            centres = x0 + (np.arange(side) + 0.5) * (x1 - x0) / side
-            xx, yy = np.meshgrid(centres, centres)  # a square arena
-            seen = count > 0
-            step = (x1 - x0) / side
-            if seen.any():
-                ax.quiver(xx[seen], yy[seen], u[seen], v[seen], np.log1p(count[seen]),
-                          cmap="viridis", angles="xy", pivot="mid", scale_units="xy",
-                          scale=(typical or 1.0) / (0.9 * step), width=0.006)
-            for edge in (-1.0, 1.0):
-                ax.axhline(edge * (y1 - y0) / 4.0, color="grey", lw=0.6, ls="--")
-            ax.set_xlim(x0, x1)
-            ax.set_ylim(y0, y1)
-            ax.set_aspect("equal")
-            ax.set_xticks([])
-            ax.set_yticks([])
-            if i == 0:
-                ax.set_title(f"N = {n}", fontsize=9)
-            if j == 0:
-                ax.set_ylabel(s, fontsize=8)
-    fig.suptitle(f"Movement change ({interval}): {label}, R = {r} m")
-    return _save(fig, folder, f"movement_{label}_R{r}")
+def _leave_room_on_top(ax: Any, rows: int) -> None:
+    """Raise the top of the y-axis so the lines end below the rows of crosses."""
+    keep = _FAIL_Y - (rows - 1) * _FAIL_STEP - 0.08  # axes fraction left to the lines
+    lo, hi = ax.get_ylim()
+    t = ax.yaxis.get_transform()
+    t_lo, t_hi = t.transform([lo, hi])
+    top = t.inverted().transform([t_lo + (t_hi - t_lo) / keep])[0]
+    ax.set_ylim(lo, top)
 
 
-def plot(root: str | Path, labels: Iterable[str] | None = None) -> list[Path]:
+def _draw_failures(ax: Any, fails: pd.DataFrame, color: Any, y: float, middle: float) -> None:
+    """Crosses near the top of the axes (x in data, y in axes fraction), each labelled.
+
+    The label goes on the side of the cross towards the middle of the N axis,
+    so that it stays inside the axes.
+    """
+    trans = ax.get_xaxis_transform()
+    for n, f in fails.iterrows():
+        ax.plot(n, y, "x", color=color, ms=7, mew=2, transform=trans)
+        right = float(n) <= middle
+        ax.annotate(
+            f"{int(f['size'] - f['sum'])}/{int(f['size'])}", (n, y), xycoords=trans,
+            xytext=(6 if right else -6, 0), textcoords="offset points", fontsize=7,
+            color=color, ha="left" if right else "right", va="center",
+        )  # fmt: skip
+
+
+def source_digest(root: str | Path) -> str:
+    """Return a digest of the row and map files of a results folder (names, sizes, times)."""
+    h = hashlib.sha256()
+    for sub in (ROWS, MAPS):
+        folder = Path(root) / sub
+        if not folder.is_dir():
+            continue
+        for p in sorted(folder.iterdir()):
+            st = p.stat()
+            h.update(f"{sub}/{p.name} {st.st_size} {st.st_mtime_ns}\n".encode())
+    h.update(Path(__file__).read_bytes())
+    from swarm_decision_env.study import map_figures
+
+    h.update(Path(map_figures.__file__).read_bytes())
+    return h.hexdigest()[:20]
+
+
+def up_to_date(root: str | Path) -> list[Path] | None:
+    """Return the figures of ``root`` if they were drawn from its current rows, else None."""
+    manifest = Path(root) / FIGURES / MANIFEST
+    try:
+        data = json.loads(manifest.read_text())
+    except (OSError, ValueError):
+        return None
+    paths = [Path(root) / FIGURES / name for name in data.get("files", [])]
+    if data.get("source") != source_digest(root) or not all(p.exists() for p in paths):
+        return None
+    return paths
+
+
+def _fork_pool(workers: int, root: Path) -> Any:
+    """A pool of forked workers for the map figures, or None to draw in this process.
+
+    Forked before the results are read, while this process runs one thread
+    (pyarrow starts a thread pool when it reads), and only where ``fork``
+    exists and there are maps to draw.
+    """
+    import multiprocessing
+
+    if workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        return None
+    if next((root / MAPS).glob("*.npz"), None) is None:
+        return None
+    return multiprocessing.get_context("fork").Pool(workers)
+
+
+def _map_figure(kind: str, *args: Any) -> list[Path]:
+    from swarm_decision_env.study import map_figures
+
+    draw = map_figures.stagnation_figure if kind == "stagnation" else map_figures.movement_figure
+    paths: list[Path] = draw(*args)
+    return paths
+
+
+def plot(
+    root: str | Path, labels: Iterable[str] | None = None, formats: Sequence[str] = FORMATS,
+    workers: int = 2,
+) -> list[Path]:  # fmt: skip
     """Write every figure of a results folder into ``<root>/figures``.
 
     Args:
         root: A results folder written by a sweep.
         labels: Only these policy labels (default: all).
+        formats: File formats, matplotlib's names (default PNG and PDF).
+        workers: Processes drawing the map figures (1: this one only).
 
     Returns:
-        The paths written (PNG and PDF of each figure).
+        The paths written, Fig. 3 first, then each (label, R)'s maps.
     """
-    results = ResultsDir(root)
-    df = ok_rows(results.read())
-    if labels is not None:
-        df = df[df["label"].isin(list(labels))]
-    folder = Path(root) / FIGURES
-    folder.mkdir(exist_ok=True)
-    if df.empty:
-        return []
-    paths = fig3(df, folder)
-    for (label, r), by_n in sorted(_map_groups(df, results).items()):
-        paths += stagnation_figure(label, r, by_n, folder)
-        if by_n[min(by_n)]["movement"]:
-            paths += movement_figure(label, r, by_n, folder)
+    from swarm_decision_env.study.map_figures import map_groups
+
+    root = Path(root)
+    pool = _fork_pool(workers, root)
+    try:
+        results = ResultsDir(root)
+        df = ok_rows(results.read())
+        if labels is not None:
+            df = df[df["label"].isin(list(labels))]
+        folder = root / FIGURES
+        folder.mkdir(exist_ok=True)
+        jobs: list[tuple[Any, ...]] = []
+        if not df.empty:
+            for (label, r), by_n in sorted(map_groups(df, results).items()):
+                jobs.append(("stagnation", label, r, by_n, folder, formats))
+                if by_n[min(by_n)]["movement"]:
+                    jobs.append(("movement", label, r, by_n, folder, formats))
+        pending = [pool.apply_async(_map_figure, job) for job in jobs] if pool else []
+        paths = fig3(df, folder, formats) if not df.empty else []
+        for k, job in enumerate(jobs):
+            paths += pending[k].get() if pool else _map_figure(*job)
+    finally:
+        if pool is not None:
+            pool.terminate()
+            pool.join()
+    if labels is None:
+        manifest = {"source": source_digest(root), "files": [p.name for p in paths]}
+        (folder / MANIFEST).write_text(json.dumps(manifest, indent=1))
     return paths

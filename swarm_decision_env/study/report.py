@@ -1,7 +1,8 @@
 """A Markdown reproduction report of a results folder.
 
-``write_report(root)`` draws the figures (:mod:`.figures`), checks each of the
-paper's findings (:mod:`.findings`) and writes ``<root>/report.md``: the
+``write_report(root)`` draws the figures (:mod:`.figures`; figures that
+``plot`` drew from the same rows are reused), checks each of the paper's
+findings (:mod:`.findings`) and writes ``<root>/report.md``: the
 sweep's extent, a verdict table, the numbers behind each verdict, the figures
 and a per-configuration summary table.
 """
@@ -15,7 +16,7 @@ from typing import Any
 import pandas as pd
 
 import swarm_decision_env
-from swarm_decision_env.study.figures import FIGURES, labels_in_order, ok_rows, plot
+from swarm_decision_env.study.figures import FIGURES, labels_in_order, ok_rows, plot, up_to_date
 from swarm_decision_env.study.findings import check_all, prepare
 from swarm_decision_env.study.results import ResultsDir, env_columns
 
@@ -71,7 +72,7 @@ def write_report(root: str | Path) -> Path:
     results = ResultsDir(root)
     raw = results.read()
     df = ok_rows(raw)
-    figures = plot(root)
+    figures = up_to_date(root) or plot(root)
     verdicts = check_all(df)
     lines = [
         "# Reproduction report: congestion and scalability in robot swarms",

@@ -265,7 +265,7 @@ def compare_command(args: argparse.Namespace) -> int:
         n = dol_n if s == "division_of_labor" else args.n_robots
         times = [r.convergence_time_s for r in res if r.convergence_time_s is not None]
         conv = sum(r.converged for r in res)
-        correct = sum(r.correct for r in res)
+        correct = sum(r.correct is True for r in res)
         med = f"{_median(times):14.1f}" if times else f"{'none':>14s}"
         print(
             f"{s:18s} {n:4d} {f'{conv}/{len(res)}':>9s} {f'{correct}/{len(res)}':>7s} {med} "

@@ -26,7 +26,8 @@ class EpisodeResult:
         seed: Seed of the env and the policy.
         converged: Whether every robot declared the same zone in time.
         consensus: "A", "B" or None.
-        correct: Whether the consensus is the better zone.
+        correct: Whether the consensus is the better zone; None when no zone is
+            better (``rho_a == rho_b``).
         convergence_time_s: Seconds to consensus, None if not converged.
         collision_time_per_robot_s: Avoiding ticks / (N * 10).
         conflicts_per_robot: Stigmergy conflicts / N.
@@ -40,7 +41,7 @@ class EpisodeResult:
     seed: int
     converged: bool
     consensus: str | None
-    correct: bool
+    correct: bool | None
     convergence_time_s: float | None
     collision_time_per_robot_s: float
     conflicts_per_robot: float

@@ -11,7 +11,7 @@ results' ``wall_time_s`` holds no compile time.
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -19,6 +19,7 @@ from tqdm import tqdm
 
 from swarm_decision_env.baselines.evaluate import EpisodeResult, run_episode
 from swarm_decision_env.baselines.warmup import distinct, warm_up, warm_worker
+from swarm_decision_env.workers import kill_workers, process_pool
 
 
 @dataclass(frozen=True)
@@ -82,17 +83,22 @@ def run_many(
             return
         workers = max(1, min(workers, len(specs)))
         initargs: tuple[Any, ...] = (settings,) if settings else ()
-        pool = ProcessPoolExecutor(
-            max_workers=workers, initializer=warm_worker if settings else None, initargs=initargs
-        )
+        pool = process_pool(
+            workers, initializer=warm_worker if settings else None, initargs=initargs
+        )  # workers die with this process and ignore Ctrl-C
+        finished = False
         try:
             futures = {pool.submit(run_spec, spec): spec for spec in specs}
             for future in as_completed(futures):
                 bar.update()
                 yield futures[future], future.result()
+            finished = True
         finally:
-            # An episode that raised, Ctrl-C or a caller that stops iterating:
-            # drop the episodes not started yet instead of running them all first.
-            pool.shutdown(wait=True, cancel_futures=True)
+            if finished:
+                pool.shutdown(wait=True)
+            else:
+                # An episode that raised, Ctrl-C or a caller that stops iterating:
+                # cancel the episodes not started and end those in flight at once.
+                kill_workers(pool)
     finally:
         bar.close()

@@ -17,6 +17,16 @@ the discrete values rounded and clipped to their range); NaN or inf is a
 ``ValueError`` naming the robot. The env turns the dict of per-robot actions into one
 :class:`SwarmAction` (arrays over robots); vectorised policies may hand a
 ``SwarmAction`` to ``env.unwrapped.step_batch`` directly and skip the dicts.
+
+Inputs are taken exactly or refused, each error naming the field (and the
+robot where there is one):
+
+- ``TypeError``: a container of the wrong kind (``step(None)``, a list, a
+  robot's action that is not a dict) or values that are not numbers (strings,
+  bytes, dates, complex, objects); bool, int and float arrays are numbers;
+- ``KeyError``: an unknown agent, a missing agent, an unknown or missing key;
+- ``ValueError``: a wrong shape (no reshaping: a transposed ``(2, N)`` move is
+  refused) or a value that is NaN or inf.
 """
 
 from __future__ import annotations
@@ -34,6 +44,7 @@ OPINION_UNDECIDED = 0
 OPINION_A = 1
 OPINION_B = 2
 ACTION_KEYS = ("move", "broadcast", "belief", "put", "put_value", "get", "opinion")
+_NUMERIC_KINDS = "biuf"  # NumPy dtype kinds: bool, signed, unsigned, float
 # (field, shape after the robot axis ("K": one per stigmergy key), dtype read in)
 _FIELDS: tuple[tuple[str, Any, Any], ...] = (
     ("move", (2,), np.float64),
@@ -165,15 +176,23 @@ class SwarmAction:
         arrays = []
         for name, tail, dtype in _FIELDS:
             shape = (n, keys) if tail == "K" else (n, *tail)
+            allowed = [shape, (n, 1)] if name == "belief" else [shape]  # the space's (1,)
             try:
-                arr = np.asarray(getattr(self, name), dtype=dtype).reshape(shape)
-            except (TypeError, ValueError):
                 raw = np.asarray(getattr(self, name))
+            except (TypeError, ValueError) as err:  # ragged nested sequences
+                raise ValueError(f"action field {name!r} is not an array: {err}") from None
+            if raw.dtype.kind not in _NUMERIC_KINDS:
+                raise TypeError(
+                    f"action field {name!r} must hold numbers (bool, int or float), got dtype "
+                    f"{raw.dtype}"
+                )
+            if raw.shape not in allowed:
+                expected = " or ".join(str(a) for a in allowed)
                 raise ValueError(
-                    f"action field {name!r} has shape {raw.shape} and dtype {raw.dtype}, "
-                    f"expected {shape} numbers"
-                ) from None
-            arrays.append(arr)
+                    f"action field {name!r} has shape {raw.shape}, expected {expected} "
+                    f"({n} robots, {keys} stigmergy keys)"
+                )
+            arrays.append(raw.astype(dtype, copy=False).reshape(shape))
         clean = _clip_actions(*arrays)
         if clean[0] >= 0:
             field, robot = ACTION_KEYS[clean[1]], int(clean[0])
@@ -192,26 +211,56 @@ class SwarmAction:
             agents: The live agents, in order; every one must have an action.
 
         Raises:
-            KeyError: If a robot has no action or its dict misses a key.
+            TypeError: If ``actions`` or a robot's action is not a mapping, or a
+                value is not a number.
+            KeyError: If a robot has no action, an agent is unknown, or a
+                robot's dict misses a key or has one that is not an action key.
+            ValueError: If a robot's value has another shape than the others'.
         """
-        try:
-            per_robot = [actions[a] for a in agents]
-        except KeyError as err:
-            raise KeyError(
-                f"no action for {err.args[0]}: step() needs an action for every live robot"
-            ) from None
+        if not isinstance(actions, Mapping):
+            raise TypeError(
+                "step() takes a dict mapping each live agent name to its action dict, got "
+                f"{type(actions).__name__} {_short(actions)}"
+            )
+        if len(actions) != len(agents) or not all(a in actions for a in agents):
+            live = set(agents)
+            unknown = [a for a in actions if a not in live]
+            if unknown:
+                last = f"robot_{len(agents) - 1}" if agents else "none"
+                raise KeyError(
+                    f"unknown agent(s) {_short(unknown)}: step() takes actions for the live "
+                    f"agents only ({agents[0] if agents else 'none'} ... {last})"
+                )
+            missing = next(a for a in agents if a not in actions)
+            raise KeyError(f"no action for {missing}: step() needs an action for every live robot")
+        per_robot = [actions[a] for a in agents]
+        for agent, act in zip(agents, per_robot, strict=True):
+            if not isinstance(act, Mapping):
+                raise TypeError(
+                    f"action of {agent} must be a dict with keys {list(ACTION_KEYS)}, got "
+                    f"{type(act).__name__} {_short(act)}"
+                )
+            if len(act) != len(ACTION_KEYS) or not all(k in act for k in ACTION_KEYS):
+                extra = [k for k in act if k not in ACTION_KEYS]
+                if extra:
+                    raise KeyError(
+                        f"action of {agent} has unknown key(s) {_short(extra)}; expected keys "
+                        f"{list(ACTION_KEYS)}"
+                    )
+                key = next(k for k in ACTION_KEYS if k not in act)
+                raise KeyError(
+                    f"action of {agent} has no {key!r}; expected keys {list(ACTION_KEYS)}"
+                )
         columns = []
         for key in ACTION_KEYS:
+            values = [a[key] for a in per_robot]
             try:
-                columns.append(np.array([a[key] for a in per_robot]))
-            except KeyError:
-                pairs = zip(agents, per_robot, strict=True)
-                robot = next(agent for agent, a in pairs if key not in a)
-                raise KeyError(
-                    f"action of {robot} has no {key!r}; expected keys {list(ACTION_KEYS)}"
-                ) from None
-            except (TypeError, ValueError) as err:
-                raise ValueError(f"action field {key!r} cannot be stacked: {err}") from None
+                column = np.array(values)
+            except (TypeError, ValueError):
+                column = np.empty(0, object)  # ragged: named per robot below
+            if column.dtype.kind not in _NUMERIC_KINDS:
+                _name_bad_robot(key, agents, values)
+            columns.append(column)
         return cls(*columns)
 
     def to_dicts(self, agents: Sequence[str]) -> dict[str, dict[str, Any]]:
@@ -237,3 +286,31 @@ class SwarmAction:
             agent: dict(zip(ACTION_KEYS, values, strict=True))
             for agent, values in zip(agents, zip(*cols, strict=True), strict=True)
         }
+
+
+def _short(value: Any, limit: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _name_bad_robot(key: str, agents: Sequence[str], values: Sequence[Any]) -> None:
+    """Raise the error of the first robot whose ``key`` value does not stack."""
+    shapes = []
+    for agent, value in zip(agents, values, strict=True):
+        try:
+            arr = np.asarray(value)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"action of {agent}: {key!r} is not an array: {err}") from None
+        if arr.dtype.kind not in _NUMERIC_KINDS:
+            raise TypeError(
+                f"action of {agent}: {key!r} must hold numbers (bool, int or float), got "
+                f"{type(value).__name__} {_short(value)}"
+            )
+        shapes.append((agent, arr.shape))
+    first = shapes[0][1]
+    for agent, shape in shapes:
+        if shape != first:
+            raise ValueError(
+                f"action of {agent}: {key!r} has shape {shape}, the other robots' {first}"
+            )
+    raise ValueError(f"action field {key!r} cannot be stacked over robots")

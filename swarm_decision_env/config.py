@@ -5,7 +5,9 @@ field of :class:`EnvConfig`. The defaults are the reference parameters of the
 study (see ``docs/environment.md`` for where each one comes from). Values are
 checked once, at construction: a wrong type is a ``TypeError`` and a value out
 of range a ``ValueError``, each naming the keyword, the value and the allowed
-range, so nothing fails later in the middle of an episode.
+range, so nothing fails later in the middle of an episode. An int given for a
+float keyword is stored as that float (one too large for a float is a
+``ValueError`` naming it), so the kernels only ever see the types they expect.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ ROBOT_MASS = 0.4
 TICKS_PER_SECOND = 10
 MAX_TILES_PER_SIDE = 4096  # floor="tiles": the grid is at most 4096 x 4096 tiles
 
+MAX_CYCLES = 2**31 - 1  # ticks (about 6.8 simulated years); results store int64 columns
 
 def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None:
     if isinstance(value, bool) or not isinstance(value, int):
@@ -43,6 +46,16 @@ def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None
 
 
 def _check_float(
+def _as_float(name: str, value: int) -> float:
+    # An int given for a float keyword becomes that float, once, here: kernels
+    # typed for float64 would otherwise see an int64 (radius squared overflows).
+    try:
+        return float(value)
+    except OverflowError:
+        shown = f"an int of {len(str(abs(value)))} digits"
+        raise ValueError(f"{name}={shown} is out of range: too large for a float") from None
+
+
     name: str,
     value: Any,
     low: float,
@@ -111,7 +124,8 @@ class EnvConfig:
 
     Attributes:
         n_robots: Swarm size N (>= 1). The study sweeps 2 to 150.
-        comm_range: Radio range R in metres (>= 0); the study uses 0.4, 0.8, 1.2.
+        comm_range: Radio range R in metres, in [0, arena diagonal] (5.66 m in
+            the 4 m arena); the study uses 0.4, 0.8, 1.2.
         rho_a: Fill ratio (probability of white) of zone A, in [0, 1].
         rho_b: Fill ratio of zone B, in [0, 1].
         floor: ``"bernoulli"`` (each ground reading a fresh draw, as the
@@ -126,7 +140,8 @@ class EnvConfig:
             largest message (68 B) so that every message can be sent.
         packet_loss: Probability that one packet from a sender to one receiver is
             lost, in [0, 1).
-        max_cycles: Episode length limit in ticks (10 ticks per second), >= 1.
+        max_cycles: Episode length limit in ticks (10 ticks per second), in
+            [1, 2**31 - 1].
         physics_substeps: Chipmunk substeps per tick, in [1, 100]. The default 10
             is ARGoS's; fewer are cheaper but shift the study's metrics at high
             density (docs/physics_fidelity.md), so lower it only knowingly.
@@ -206,11 +221,15 @@ class EnvConfig:
         _check_float("tile_size", self.tile_size, 0.0, 1.0, low_open=True)
         _check_choice("placement", self.placement, PLACEMENTS)
         _check_float("placement_std", self.placement_std, 0.0, 2.0, low_open=True)
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if str(f.type) == "float" and isinstance(value, int) and not isinstance(value, bool):
+                object.__setattr__(self, f.name, _as_float(f.name, value))
         from swarm_decision_env.radio import MAX_MESSAGE_BYTES
 
         _check_int("packet_bytes", self.packet_bytes, MAX_MESSAGE_BYTES, 65_535)
         _check_float("packet_loss", self.packet_loss, 0.0, 1.0, high_open=True)
-        _check_int("max_cycles", self.max_cycles, 1)
+        _check_int("max_cycles", self.max_cycles, 1, MAX_CYCLES)
         _check_int("physics_substeps", self.physics_substeps, 1, 100)
         _check_float("max_speed", self.max_speed, 0.0, 2.0, low_open=True)
         _check_float("arena_size", self.arena_size, 2.0, 100.0)
@@ -223,6 +242,9 @@ class EnvConfig:
             raise ValueError(
                 f"tile_size={self.tile_size!r} is out of range for floor='tiles' in a "
                 f"{self.arena_size} m arena: allowed [{low:.6g}, 1.0] (at most "
+        # A range beyond the arena's diagonal reaches every robot already: rejected,
+        # not clamped, so that a table never shows a range that did not apply.
+        _check_float("comm_range", self.comm_range, 0.0, self.arena_size * math.sqrt(2.0))
                 f"{MAX_TILES_PER_SIDE} tiles per side)"
             )
         _check_int("stigmergy_keys", self.stigmergy_keys, 1, 16)

@@ -113,8 +113,9 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
     (-0.01) + ``reward_avoidance`` * (robots avoiding) / N +
     ``reward_conflict`` * (new conflicts) / N + ``reward_radio_byte`` *
     (bytes sent) / N, plus ``reward_correct`` (+10) on the tick of a correct
-    consensus or ``reward_wrong`` (-10) on a wrong one. The congestion terms
-    default to 0.
+    consensus or ``reward_wrong`` (-10) on a wrong one (neither when
+    ``rho_a == rho_b``: no zone is better, the episode info's ``correct`` is
+    None). The congestion terms default to 0.
 
     ## Starting State
 
@@ -251,9 +252,14 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         dict[str, bool],
         dict[str, dict[str, Any]],
     ]:
-        """Advance one tick with every live robot's action dict."""
-        if not self.agents:
-            return {}, {}, {}, {}, {}
+        """Advance one tick with every live robot's action dict.
+
+        Raises:
+            RuntimeError: Before ``reset()`` or after the episode ended.
+            TypeError, KeyError, ValueError: For a malformed action (see
+                :mod:`swarm_decision_env.actions`), naming the agent and field.
+        """
+        self._check_live()
         agents = self.agents
         batch = self.step_batch(SwarmAction.from_dicts(actions, agents))
         obs = self._obs_dict(batch)
@@ -276,10 +282,13 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         Returns:
             The tick's outcome as arrays.
         """
-        if self.world is None or self.tracker is None:
-            raise RuntimeError("call reset() before step()")
-        if not self.agents:
-            raise RuntimeError("the episode has ended: call reset() to start a new one")
+        self._check_live()
+        assert self.world is not None and self.tracker is not None
+        if not isinstance(action, SwarmAction):
+            raise TypeError(
+                f"step_batch() takes a SwarmAction, got {type(action).__name__}: use step() "
+                "for a dict of per-agent actions"
+            )
         cfg = self.config
         action = action.validated(self.possible_agents, cfg.stigmergy_keys)
         conflicts_before = int(self.world.replicas.conflicts.sum())
@@ -300,8 +309,9 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             + cfg.reward_radio_byte * float(self.world.radio.outbox.bytes.sum()) / n
         )
         terminated = consensus != OPINION_UNDECIDED
-        if terminated:
-            reward += cfg.reward_correct if self.tracker.correct() else cfg.reward_wrong
+        correct = self.tracker.correct()
+        if terminated and correct is not None:  # None: rho_a == rho_b, no zone is better
+            reward += cfg.reward_correct if correct else cfg.reward_wrong
         truncated = not terminated and self.tracker.ticks >= cfg.max_cycles
         episode = None
         if terminated or truncated:
@@ -312,6 +322,12 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         if self.render_mode == "human":
             self.render()
         return batch
+
+    def _check_live(self) -> None:
+        if self.world is None or self.tracker is None:
+            raise RuntimeError("call reset() before step()")
+        if not self.agents:
+            raise RuntimeError("the episode has ended: call reset() to start a new one")
 
     def _batch(
         self, opinions: np.ndarray, rewards: float, terminated: bool, truncated: bool,

@@ -69,7 +69,8 @@ class EpisodeMetrics:
     Attributes:
         converged: Whether every robot declared the same zone before the limit.
         consensus: "A", "B" or None.
-        correct: Whether the consensus is the zone with the higher fill ratio.
+        correct: Whether the consensus is the zone with the higher fill ratio;
+            None when no zone is better (``rho_a == rho_b``).
         convergence_time_s: Simulated seconds to consensus (None if none).
         collision_time_per_robot_s: Avoiding ticks / (N * 10).
         conflicts_per_robot: Stigmergy conflicts / N.
@@ -79,7 +80,7 @@ class EpisodeMetrics:
 
     converged: bool
     consensus: str | None
-    correct: bool
+    correct: bool | None
     convergence_time_s: float | None
     collision_time_per_robot_s: float
     conflicts_per_robot: float
@@ -97,7 +98,8 @@ class MetricsTracker:
     Args:
         n: Number of robots.
         better: The better zone (OPINION_A or OPINION_B), or OPINION_UNDECIDED
-            if both zones have the same fill ratio (then any consensus counts).
+            if both zones have the same fill ratio (then no consensus is correct
+            or wrong: ``correct`` is None).
         ticks_per_second: Control ticks per simulated second.
     """
 
@@ -119,11 +121,19 @@ class MetricsTracker:
         self.consensus = consensus_of(opinions)
         return self.consensus
 
-    def correct(self) -> bool:
-        """Whether the current consensus is the better zone."""
+    def correct(self) -> bool | None:
+        """Whether the current consensus is the better zone.
+
+        Returns:
+            True or False for a consensus when one zone is better; False with no
+            consensus; None when no zone is better (``rho_a == rho_b``), whatever
+            the swarm declares.
+        """
+        if self.better == OPINION_UNDECIDED:
+            return None
         if self.consensus == OPINION_UNDECIDED:
             return False
-        return self.better == OPINION_UNDECIDED or self.consensus == self.better
+        return self.consensus == self.better
 
     def summary(self, conflicts: np.ndarray) -> EpisodeMetrics:
         """Return the episode metrics so far."""

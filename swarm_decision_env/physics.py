@@ -20,6 +20,7 @@ runs per tick.
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 import pymunk
@@ -41,6 +42,26 @@ ROBOT_MOMENT = 0.5 * ROBOT_MASS * (2.0 * ROBOT_RADIUS) ** 2
 _STATE_FIELDS = batch.BodyFields.POSITION | batch.BodyFields.ANGLE
 _VELOCITY_FIELDS = batch.BodyFields.VELOCITY | batch.BodyFields.ANGULAR_VELOCITY
 _ALL_FIELDS = _STATE_FIELDS | _VELOCITY_FIELDS
+# pymunk 7.4's batch.Buffer never frees its C arrays, so a Buffer made per reset
+# leaks (about 5.5 KiB per reset at N = 40). Buffers are recycled instead: an
+# instance takes one from a free list and its finalizer gives it back. "owned"
+# buffers hold arrays that pymunk fills (get_space_bodies); "view" buffers point
+# at a NumPy array through set_float_buf and are only read by pymunk.
+_FREE_OWNED: list[batch.Buffer] = []
+_FREE_VIEW: list[batch.Buffer] = []
+
+
+def _take(free: list[batch.Buffer]) -> batch.Buffer:
+    try:
+        buf = free.pop()  # atomic under the GIL; finalizers may run in any thread
+    except IndexError:
+        buf = batch.Buffer()
+    buf.clear()
+    return buf
+
+
+def _give_back(free: list[batch.Buffer], *buffers: batch.Buffer) -> None:
+    free.extend(buffers)
 
 
 class SwarmPhysics:
@@ -86,6 +107,10 @@ class SwarmPhysics:
             controls.append(control)
         for wall in arena_walls(self.space.static_body, half):
             self.space.add(wall)
+        self._state = _take(_FREE_OWNED)
+        self._vel_buffer = _take(_FREE_VIEW)
+        weakref.finalize(self, _give_back, _FREE_OWNED, self._state)
+        weakref.finalize(self, _give_back, _FREE_VIEW, self._vel_buffer)
         # Record order of the batch API follows the space's own body order.
         ids = self._body_ids()
         row = {body_id: i for i, body_id in enumerate(ids)}
@@ -93,7 +118,6 @@ class SwarmPhysics:
         self._control_rows = np.array([row[c.id] for c in controls], np.intp)
         self._n_records = len(ids)
         self._bodies = robots + controls  # keep the Python objects alive
-        self._state = batch.Buffer()
         layout = batch.get_body_layout(_ALL_FIELDS)
         self._stride = layout.float_stride
         p0, _ = layout[batch.BodyFields.POSITION]
@@ -107,7 +131,6 @@ class SwarmPhysics:
         w0, _ = vel_layout[batch.BodyFields.ANGULAR_VELOCITY]
         self._vel_out_cols = np.array([v0, v0 + 1, w0], np.intp)
         self._vel_out = np.zeros((self._n_records, vel_layout.float_stride))
-        self._vel_buffer = batch.Buffer()
         self._vel_buffer.set_float_buf(self._vel_out.reshape(-1))  # a view: set once
         self.positions = np.empty((n, 2))
         self.headings = np.empty(n)
@@ -115,9 +138,12 @@ class SwarmPhysics:
         self._read_state()
 
     def _body_ids(self) -> list[int]:
-        buf = batch.Buffer()
+        buf = self._state  # borrowed: _read_state clears it before its own use
+        buf.clear()
         batch.get_space_bodies(self.space, batch.BodyFields.BODY_ID, buf)
-        return list(memoryview(buf.int_buf()).cast("P"))
+        ids = list(memoryview(buf.int_buf()).cast("P"))
+        buf.clear()
+        return ids
 
     def step(self, forward: np.ndarray, turn: np.ndarray) -> None:
         """Drive every robot for one 0.1 s tick.

@@ -141,7 +141,10 @@ def test_run_many_cancels_the_episodes_not_started_when_one_raises(
         time.sleep(0.05)
         return object()
 
-    monkeypatch.setattr(parallel, "ProcessPoolExecutor", ThreadPoolExecutor)
+    def thread_pool(workers: int, initializer=None, initargs=()) -> ThreadPoolExecutor:  # noqa: ANN001
+        return ThreadPoolExecutor(workers, initializer=initializer, initargs=initargs)
+
+    monkeypatch.setattr(parallel, "process_pool", thread_pool)
     monkeypatch.setattr(parallel, "run_spec", fake_run_spec)
     specs = [parallel.EpisodeSpec("random", seed=s) for s in range(40)]
     with pytest.raises(RuntimeError, match="episode 0 failed"):

@@ -121,11 +121,12 @@ def test_consensus_on_the_last_tick_is_a_termination() -> None:
     assert infos["robot_0"]["episode"]["converged"] is True
 
 
-def test_after_the_end_step_returns_nothing_and_reset_restarts() -> None:
+def test_after_the_end_step_raises_and_reset_restarts() -> None:
     env = _env(max_cycles=2)
     env.step(_idle(env.agents))
     env.step(_idle(env.agents))
-    assert env.step({}) == ({}, {}, {}, {}, {})
+    with pytest.raises(RuntimeError, match="episode has ended.*reset"):
+        env.step({})
     with pytest.raises(RuntimeError, match="reset"):
         env.step_batch(None)
     observations, infos = env.reset(seed=1)

@@ -110,7 +110,7 @@ def _config(tmp_path, name: str, seed: int = 3) -> TrainConfig:
 
 def _weights(path) -> list[np.ndarray]:
     policy = LearnedPolicy(path)
-    return [p.detach().numpy().copy() for p in policy.model.policy.parameters()]
+    return [p.detach().numpy().copy() for p in policy.network.parameters()]
 
 
 def test_train_save_reload_and_run_episode(tmp_path):
@@ -143,8 +143,8 @@ def test_learned_policy_acts_per_robot(tmp_path):
     features, _ = env.reset(seed=0)
     policy = LearnedPolicy(path)
     stacked = np.stack(list(features.values()))
-    actions, _ = policy.model.predict(stacked, deterministic=True)
-    alone, _ = policy.model.predict(stacked[2:3], deterministic=True)
+    actions, _ = policy.network.predict(stacked, deterministic=True)
+    alone, _ = policy.network.predict(stacked[2:3], deterministic=True)
     np.testing.assert_array_equal(actions[2:3], alone)
 
 

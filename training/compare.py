@@ -84,7 +84,7 @@ def table(rows: Sequence[Mapping[str, Any]]) -> str:
     for label in labels:
         rs = [r for r in rows if r["label"] == label]
         correct = [r for r in rs if r["converged"] and r["correct"]]
-        wrong = sum(1 for r in rs if r["converged"] and not r["correct"])
+        wrong = sum(1 for r in rs if r["converged"] and r["correct"] is False)
         lines.append(
             f"| {label} | {len(correct)}/{len(rs)} | {wrong}/{len(rs)} | "
             f"{_mean_std([r['convergence_time_s'] for r in correct])} | "

@@ -166,9 +166,17 @@ class TrainConfig:
 
     @classmethod
     def load(cls, path: str | Path) -> TrainConfig:
-        """Read a TOML config file."""
-        with open(path, "rb") as f:
-            return cls.from_dict(tomllib.load(f))
+        """Read a TOML config file.
+
+        Raises:
+            ValueError: If the file is not UTF-8 TOML, naming the file.
+        """
+        try:
+            with open(path, "rb") as f:
+                data = tomllib.load(f)
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
+        return cls.from_dict(data)
 
     def with_overrides(self, overrides: list[str]) -> TrainConfig:
         """Apply ``key=value`` overrides (dotted keys, TOML values), e.g. ``env.n_robots=12``."""

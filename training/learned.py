@@ -1,7 +1,9 @@
 """A trained model as a :class:`~swarm_decision_env.baselines.policy.SwarmPolicy`.
 
 ``make("learned", path="runs/ppo/model.zip")`` (or ``LearnedPolicy(path)``)
-loads the PPO model and the ``config.toml`` beside it, and acts through the
+reads the model's weights and the ``config.toml`` beside it, rebuilds the
+network from that config (no code in the model file runs: see
+:mod:`swarm_decision_env.training.model_file`), and acts through the
 same :class:`~swarm_decision_env.training.modes.Controller` as the training
 wrapper: the same features, the same decision period, the same decoding into
 the env's action. ``run_episode`` and the study's sweep run it like any
@@ -19,7 +21,9 @@ from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines.policy import SwarmPolicy
 from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.training.config import TrainConfig
-from swarm_decision_env.training.modes import Controller
+from swarm_decision_env.training.features import FeatureLayout
+from swarm_decision_env.training.model_file import ModelFileError, build_network
+from swarm_decision_env.training.modes import Controller, action_space
 from swarm_decision_env.training.train import CONFIG_FILE
 
 
@@ -38,6 +42,15 @@ class LearnedPolicy(SwarmPolicy):
             pitfalls). Sampling, seeded by the episode seed, breaks the
             symmetry as it did in training.
 
+    Attributes:
+        network: The rebuilt ``ActorCriticPolicy`` holding the file's weights.
+        features_space: The feature space the network reads.
+
+    Raises:
+        ModelFileError: If the model file or its config cannot be used (not an
+            SB3 zip, weights that are not plain tensors or do not fit the
+            config's network, spaces that differ from the config's).
+
     Process-wide side effects (torch keeps both globally): the constructor
     sets torch's CPU thread count to the run's ``torch_threads``, and
     ``reset(seed=s)`` seeds torch's global generator, the one SB3's
@@ -51,7 +64,6 @@ class LearnedPolicy(SwarmPolicy):
     ) -> None:
         super().__init__()
         import torch
-        from stable_baselines3 import PPO
 
         path = Path(path)
         if config is None:
@@ -60,11 +72,18 @@ class LearnedPolicy(SwarmPolicy):
             if not found:
                 raise FileNotFoundError(f"no {CONFIG_FILE} beside {path}: pass config=")
             config = found[0]
-        self.config = TrainConfig.load(config)
+        try:
+            self.config = TrainConfig.load(config)
+        except (OSError, ValueError, TypeError) as exc:
+            raise ModelFileError(f"training config {config} of model {path}: {exc}") from None
         torch.set_num_threads(self.config.torch_threads)
-        self.model = PPO.load(path, device="cpu")
         w = self.config.wrapper
         self.controller = Controller(w["mode"], w["decision_period"], w["samples"], w["avoidance"])
+        keys = self.config.pinned().env["stigmergy_keys"]
+        self.features_space = FeatureLayout(keys).space()
+        self.network = build_network(
+            path, self.features_space, action_space(w["mode"]), list(self.config.ppo["net_arch"])
+        )
         self.deterministic = deterministic
         self._started = False
 
@@ -73,6 +92,13 @@ class LearnedPolicy(SwarmPolicy):
     ) -> None:
         """Start an episode (the network's own sampling is seeded by ``seed``)."""
         super().reset(agents, layout, seed)
+        width = FeatureLayout(layout.keys).size
+        if width != self.features_space.shape[0]:
+            raise ValueError(
+                f"the env has stigmergy_keys={layout.keys} ({width} features per robot), but "
+                f"the model was trained on {self.features_space.shape[0]} features: run it "
+                "with the stigmergy_keys of its training config"
+            )
         if seed is not None:
             import torch
 
@@ -88,6 +114,6 @@ class LearnedPolicy(SwarmPolicy):
         else:
             ctrl.observe(observations)
         if ctrl.due():
-            actions, _ = self.model.predict(ctrl.features, deterministic=self.deterministic)
+            actions, _ = self.network.predict(ctrl.features, deterministic=self.deterministic)
             ctrl.decide(actions)
         return ctrl.act()

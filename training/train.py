@@ -55,7 +55,9 @@ def _swarm_callback(n_robots: int) -> Any:
             if not eps:
                 return
             self.logger.record("swarm/episodes", len(eps))
-            self.logger.record("swarm/correct_rate", float(np.mean([e["correct"] for e in eps])))
+            judged = [e["correct"] for e in eps if e["correct"] is not None]  # None: a tie
+            if judged:
+                self.logger.record("swarm/correct_rate", float(np.mean(judged)))
             self.logger.record(
                 "swarm/converged_rate", float(np.mean([e["converged"] for e in eps]))
             )

@@ -161,7 +161,7 @@ def _versioned_always_converge(df: pd.DataFrame) -> tuple[str, str]:
     failed = censored = 0
     for lab, g in sub.groupby("label"):
         converged = g["converged"].astype(bool)
-        good = int((converged & g["correct"].astype(bool)).sum())
+        good = int((converged & g["correct"].eq(True)).sum())  # None (a tie) is not good
         # The paper's runs converged within 6000 s; a timeout under a shorter limit
         # does not say that a run would not have.
         short = int((~converged & (g["max_cycles"] < PAPER_LIMIT_TICKS)).sum())

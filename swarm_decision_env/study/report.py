@@ -9,6 +9,7 @@ and a per-configuration summary table.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,16 @@ def markdown_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return "\n".join(lines)
 
 
+def _share_true(column: pd.Series) -> float:
+    # ``correct`` is None where no zone is better (rho_a == rho_b): not judged.
+    judged = column.dropna()
+    return float(judged.astype(bool).mean()) if len(judged) else math.nan
+
+
+def _percent(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{value:.0%}"
+
+
 def summary_table(df: pd.DataFrame) -> str:
     """Return the per-configuration medians (label, R, N) as a Markdown table."""
     data = prepare(df)
@@ -37,7 +48,7 @@ def summary_table(df: pd.DataFrame) -> str:
     s = pd.DataFrame({
         "seeds": g.size(),
         "converged": g["converged"].mean(),
-        "correct": g["correct"].mean(),
+        "correct": g["correct"].agg(_share_true),
         "time_s": g["time_s"].median(),
         "avoid_s": g["collision_time_per_robot_s"].median(),
         "conflicts": g["conflicts_per_robot"].median(),
@@ -45,7 +56,7 @@ def summary_table(df: pd.DataFrame) -> str:
     order = {lab: i for i, lab in enumerate(labels_in_order(df))}
     s = s.sort_values(["label", "comm_range", "n_robots"], key=lambda c: c.map(order)
                       if c.name == "label" else c)
-    rows = [[r.label, r.comm_range, r.n_robots, r.seeds, f"{r.converged:.0%}", f"{r.correct:.0%}",
+    rows = [[r.label, r.comm_range, r.n_robots, r.seeds, f"{r.converged:.0%}", _percent(r.correct),
              f"{r.time_s:.1f}", f"{r.avoid_s:.2f}", f"{r.conflicts:.2f}"] for r in s.itertuples()]
     return markdown_table(["policy", "R (m)", "N", "seeds", "converged", "correct",
                            "median time (s)*", "median avoidance/robot (s)",

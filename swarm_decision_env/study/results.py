@@ -15,6 +15,12 @@ skips the rows already there. A row is only ever replaced by a re-run of
 its own episode (``--retry-errors`` for a row that recorded an error, or
 ``--maps`` for a row without its maps file); nothing is removed, and an
 unreadable file stops the sweep before any episode runs.
+
+Row files carry Parquet page checksums (CRC-32 of every data page), checked
+whenever a file is read. Opening a folder reads every row file whole: a
+damaged page, a foreign file (not one row of this schema, keyed by its file
+name) or a truncated file is a :class:`ResultsError` naming it, so nothing
+is counted as done that cannot be read back.
 """
 
 from __future__ import annotations
@@ -133,13 +139,7 @@ class ResultsDir:
 
     def _check_files(self) -> None:
         for p in self._row_files():
-            try:
-                pq.read_schema(p)
-            except (OSError, pa.ArrowException) as exc:
-                raise ResultsError(
-                    f"results file {p} cannot be read ({exc}); move it away and re-run, "
-                    "nothing was changed"
-                ) from exc
+            _read_row_file(p)
 
     def keys(self) -> set[str]:
         """Return the config hashes of the rows already written."""
@@ -166,7 +166,7 @@ class ResultsDir:
         )
         final = self.root / ROWS / f"{row['config_hash']}.parquet"
         tmp = final.with_name(f".{final.stem}.{os.getpid()}.tmp")
-        pq.write_table(table, tmp)
+        pq.write_table(table, tmp, write_page_checksum=True)
         tmp.replace(final)
         return final
 
@@ -174,6 +174,9 @@ class ResultsDir:
         """Record a sweep spec run into this folder (one file per distinct spec)."""
         import hashlib
 
+        from swarm_decision_env.study.fields import check_name
+
+        check_name("sweep name", name, ResultsError)  # a file name part: no '/', no '..'
         blob = json.dumps(spec, sort_keys=True, indent=2)
         digest = hashlib.sha256(blob.encode()).hexdigest()[:12]
         path = self.root / SPECS / f"{name}-{digest}.json"
@@ -188,6 +191,44 @@ class ResultsDir:
         files = self._row_files()
         if not files:
             return schema().empty_table().to_pandas()
-        tables = [pq.read_table(p, columns=columns) for p in files]
+        tables = [_read_row_file(p, columns) for p in files]
         table = pa.concat_tables(tables, promote_options="default")
         return table.to_pandas()
+
+
+_KEY_COLUMNS = ("config_hash", "policy", "label", "seed", "error")
+
+
+def _read_row_file(path: Path, columns: list[str] | None = None) -> pa.Table:
+    """Read one row file whole, checking its page checksums and its schema.
+
+    Raises:
+        ResultsError: Naming the file if it is damaged or not a row of this schema.
+    """
+    advice = "move it away and re-run, nothing was changed"
+    try:
+        table = pq.read_table(path, page_checksum_verification=True)
+    except (OSError, pa.ArrowException) as exc:
+        raise ResultsError(f"results file {path} cannot be read ({exc}); {advice}") from exc
+    expected = schema()
+    names = set(table.column_names)
+    missing = [c for c in _KEY_COLUMNS if c not in names]
+    wrong = [
+        f"{f.name} ({table.schema.field(f.name).type}, expected {f.type})"
+        for f in expected
+        if f.name in names
+        and table.schema.field(f.name).type != f.type
+        and not pa.types.is_null(table.schema.field(f.name).type)
+    ]
+    key = table.column("config_hash").to_pylist() if "config_hash" in names else []
+    if missing or wrong or table.num_rows != 1 or key != [path.stem]:
+        why = (
+            f"missing columns {missing}" if missing
+            else f"wrong column types {wrong[:3]}" if wrong
+            else f"{table.num_rows} rows, a row file holds 1" if table.num_rows != 1
+            else f"its config_hash {key[0]!r} is not its file name"
+        )  # fmt: skip
+        raise ResultsError(f"results file {path} is not a row of this package ({why}); {advice}")
+    if columns is not None:
+        table = table.select([c for c in columns if c in names])
+    return table

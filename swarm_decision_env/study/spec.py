@@ -27,8 +27,11 @@ A sweep file (TOML, read with :mod:`tomllib`) looks like this::
 
 :meth:`SweepSpec.validate` checks everything before any episode runs: unknown
 policies, unknown env keywords and out-of-range values (each grid point is
-built with :meth:`EnvConfig.from_kwargs`), bad intervals and subsets. Each
-error names what is wrong.
+built with :meth:`EnvConfig.from_kwargs`), bad intervals and subsets, empty
+or repeated grid axes and seeds, sizes past the limits of
+:mod:`swarm_decision_env.study.fields`. Fields are typed strictly (a boolean
+is ``true`` or ``false``, a number is not a string), and names and labels are
+safe file name parts. Each error names the field and, for a file, the file.
 """
 
 from __future__ import annotations
@@ -44,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from swarm_decision_env.config import EnvConfig, keyword_names
+from swarm_decision_env.study import fields
 
 DEFAULT_INTERVALS: dict[str, tuple[float, float]] = {
     "start": (0.0, 0.15),
@@ -218,6 +222,7 @@ class SweepSpec:
         imports: Modules imported (in the driver and in every worker) before
             policies are built, e.g. one that calls
             :func:`swarm_decision_env.baselines.register`.
+        source: Where the spec was read from (a file), named in its errors.
     """
 
     name: str
@@ -226,6 +231,7 @@ class SweepSpec:
     seeds: tuple[int, ...] = (0,)
     maps: MapSpec = field(default_factory=MapSpec)
     imports: tuple[str, ...] = ()
+    source: str = field(default="", compare=False)
 
     def tasks(self) -> list[Task]:
         """Return every episode of the sweep, in a stable order."""
@@ -248,8 +254,17 @@ class SweepSpec:
             The tasks of the sweep.
 
         Raises:
-            SpecError: Naming the first problem found.
+            SpecError: Naming the first problem found (and the spec's file).
         """
+        try:
+            return self._validate(known_policies)
+        except SpecError as exc:
+            if self.source and not str(exc).startswith(self.source):
+                raise SpecError(f"{self.source}: {exc}") from exc
+            raise
+
+    def _validate(self, known_policies: Sequence[str] | None) -> list[Task]:
+        fields.check_name("name", self.name, SpecError)
         import_modules(self.imports)
         if known_policies is None:
             from swarm_decision_env.baselines import names
@@ -259,9 +274,7 @@ class SweepSpec:
             raise SpecError(f"sweep {self.name!r} has no policies")
         if not self.seeds:
             raise SpecError(f"sweep {self.name!r} has no seeds")
-        for s in self.seeds:
-            if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-                raise SpecError(f"seed {s!r} is not a non-negative int")
+        fields.check_seeds(self.seeds, SpecError)
         allowed = set(keyword_names())
         labels: set[str] = set()
         for pol in self.policies:
@@ -276,9 +289,21 @@ class SweepSpec:
                     raise SpecError(
                         f"unknown env keyword(s) {unknown} in {scope}; allowed: {sorted(allowed)}"
                     )
+            fields.check_name(f"policy {pol.display!r} label", pol.display, SpecError)
             labels.add(pol.display)
         if len(labels) != len(self.policies):
             raise SpecError("two policy entries share a label; give each a distinct `label`")
+        fields.check_axes("[env]", self.env, SpecError)
+        episodes = 0
+        for pol in self.policies:
+            fields.check_axes(f"policy {pol.display!r} env", pol.env, SpecError)
+            merged = {**dict(self.env), **dict(pol.env)}
+            episodes += fields.grid_size(merged) * len(self.seeds)
+        if episodes > fields.MAX_EPISODES:
+            raise SpecError(
+                f"sweep {self.name!r} has {episodes} episodes: allowed at most "
+                f"{fields.MAX_EPISODES} (split it into several sweeps)"
+            )
         for pol in self.policies:
             merged = {**dict(self.env), **dict(pol.env)}
             for point in _axes(merged):
@@ -289,6 +314,11 @@ class SweepSpec:
         tasks = self.tasks()
         owner: dict[str, str] = {}
         for t in tasks:
+            if t.key in owner and owner[t.key] == t.label:
+                raise SpecError(
+                    f"policy {t.label!r} lists the episode (env {dict(t.env)}, seed {t.seed}) "
+                    "twice: an axis repeats a value (e.g. 1 and 1.0)"
+                )
             first = owner.setdefault(t.key, t.label)
             if first != t.label:
                 raise SpecError(
@@ -304,7 +334,7 @@ class SweepSpec:
         """Return a copy with maps switched on (or off)."""
         m = self.maps
         maps = MapSpec(enabled, dict(m.intervals), tuple(m.subsets), m.cell, m.stagnation_s)
-        return SweepSpec(self.name, self.policies, self.env, self.seeds, maps, self.imports)
+        return dataclasses.replace(self, maps=maps)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the spec as plain data (the inverse of :func:`spec_from_dict`)."""
@@ -359,14 +389,26 @@ def _check_params(pol: PolicyEntry) -> None:
     path = dict(pol.params).get("path")
     if isinstance(path, str) and not Path(path).is_file():
         raise SpecError(f"policy {pol.display!r}: params path={path!r} is not a file")
+    if pol.name == "learned":
+        # Reading a model file runs nothing from it (weights only), so read it now:
+        # a broken model or config fails here, not in every episode.
+        try:
+            registry.make(pol.name, **dict(pol.params))
+        except (OSError, ValueError, TypeError) as exc:
+            raise SpecError(f"policy {pol.display!r}: {exc}") from exc
 
 
 def _validate_maps(maps: MapSpec) -> None:
     from swarm_decision_env.study.maps import SUBSETS
 
+    fields.read_bool("[maps] enabled", maps.enabled, SpecError)
     if not maps.intervals:
         raise SpecError("[maps] intervals is empty")
-    for name, (ts, tf) in maps.intervals.items():
+    for name, pair in maps.intervals.items():
+        if not isinstance(pair, list | tuple) or len(pair) != 2:
+            raise SpecError(f"[maps] interval {name!r} must be a [T_s, T_f] pair")
+        ts = fields.read_number(f"[maps] interval {name!r} T_s", pair[0], SpecError)
+        tf = fields.read_number(f"[maps] interval {name!r} T_f", pair[1], SpecError)
         if not 0.0 <= ts < tf <= 1.0:
             raise SpecError(
                 f"[maps] interval {name!r} = [{ts}, {tf}] must satisfy 0 <= T_s < T_f <= 1"
@@ -374,67 +416,82 @@ def _validate_maps(maps: MapSpec) -> None:
     for s in maps.subsets:
         if s not in SUBSETS:
             raise SpecError(f"[maps] unknown subset {s!r}; known subsets: {sorted(SUBSETS)}")
-    if not 0.0 < maps.cell <= 4.0:
-        raise SpecError(f"[maps] cell={maps.cell} must be in (0, 4] metres")
-    if maps.stagnation_s < 0:
-        raise SpecError(f"[maps] stagnation_s={maps.stagnation_s} must be >= 0")
+    cell = fields.read_number("[maps] cell", maps.cell, SpecError)
+    if not 0.0 < cell <= 4.0:
+        raise SpecError(f"[maps] cell={maps.cell} is out of range: allowed (0, 4] metres")
+    stagnation = fields.read_number("[maps] stagnation_s", maps.stagnation_s, SpecError)
+    if not 0.0 <= stagnation <= fields.MAX_STAGNATION_S:
+        raise SpecError(
+            f"[maps] stagnation_s={maps.stagnation_s} is out of range: allowed "
+            f"[0, {fields.MAX_STAGNATION_S}] seconds"
+        )
 
 
 def spec_from_dict(data: Mapping[str, Any], name: str = "sweep") -> SweepSpec:
-    """Build a spec from parsed TOML (or JSON) data.
+    """Build a spec from parsed TOML (or JSON) data; every field is typed strictly.
 
     Raises:
         SpecError: On a missing or malformed field, naming it.
     """
     known = {"name", "seeds", "env", "policies", "maps", "imports"}
-    extra = sorted(set(data) - known)
+    extra = sorted(map(str, set(data) - known))
     if extra:
         raise SpecError(f"unknown top-level field(s) {extra}; allowed: {sorted(known)}")
-    seeds_raw = data.get("seeds", 1)
-    if isinstance(seeds_raw, int) and not isinstance(seeds_raw, bool):
-        seeds = tuple(range(seeds_raw))
-    elif isinstance(seeds_raw, list):
-        seeds = tuple(seeds_raw)
-    else:
-        raise SpecError(f"seeds must be an int (a count) or a list of ints, got {seeds_raw!r}")
-    env = data.get("env", {})
-    if not isinstance(env, Mapping):
-        raise SpecError("[env] must be a table of env keywords")
+    sweep_name = fields.check_name("name", data.get("name", name), SpecError)
+    seeds = fields.read_seeds(data.get("seeds", 1), SpecError)
+    env = fields.read_table("[env]", data.get("env", {}), SpecError)
+    fields.check_axes("[env]", env, SpecError)
     pols = data.get("policies")
     if not isinstance(pols, list) or not pols:
         raise SpecError("a sweep needs at least one [[policies]] entry with a `name`")
-    entries = []
-    for p in pols:
-        if not isinstance(p, Mapping) or "name" not in p:
-            raise SpecError(f"policy entry {p!r} has no `name`")
-        bad = sorted(set(p) - {"name", "label", "params", "env"})
-        if bad:
-            raise SpecError(f"policy {p['name']!r}: unknown field(s) {bad}")
-        entries.append(
-            PolicyEntry(str(p["name"]), str(p.get("label", "")), dict(p.get("params", {})),
-                        dict(p.get("env", {})))
-        )
-    m = data.get("maps", {})
-    bad = sorted(set(m) - {"enabled", "intervals", "subsets", "cell", "stagnation_s"})
+    entries = [_policy_entry(i, p) for i, p in enumerate(pols)]
+    maps = _map_spec(fields.read_table("[maps]", data.get("maps", {}), SpecError))
+    imports = fields.read_str_list("imports", data.get("imports", []), SpecError)
+    return SweepSpec(sweep_name, tuple(entries), env, seeds, maps, imports)
+
+
+def _policy_entry(index: int, p: Any) -> PolicyEntry:
+    where = f"[[policies]] entry {index + 1}"
+    if not isinstance(p, Mapping) or "name" not in p:
+        raise SpecError(f"{where} {fields.short(p)} has no `name`")
+    name = fields.read_str(f"{where} name", p["name"], SpecError)
+    bad = sorted(map(str, set(p) - {"name", "label", "params", "env"}))
+    if bad:
+        raise SpecError(f"policy {name!r}: unknown field(s) {bad}")
+    label = fields.read_str(f"policy {name!r} label", p.get("label", ""), SpecError)
+    if label:
+        fields.check_name(f"policy {name!r} label", label, SpecError)
+    params = fields.read_table(f"policy {name!r} params", p.get("params", {}), SpecError)
+    env = fields.read_table(f"policy {name!r} env", p.get("env", {}), SpecError)
+    fields.check_axes(f"policy {label or name!r} env", env, SpecError)
+    return PolicyEntry(name, label, params, env)
+
+
+def _map_spec(m: Mapping[str, Any]) -> MapSpec:
+    bad = sorted(map(str, set(m) - {"enabled", "intervals", "subsets", "cell", "stagnation_s"}))
     if bad:
         raise SpecError(f"[maps]: unknown field(s) {bad}")
-    intervals_raw = m.get("intervals", DEFAULT_INTERVALS)
-    try:
-        intervals = {str(k): (float(v[0]), float(v[1])) for k, v in intervals_raw.items()}
-    except (TypeError, IndexError, ValueError, AttributeError) as exc:
-        raise SpecError(f"[maps] intervals must map names to [T_s, T_f] pairs: {exc}") from exc
-    maps = MapSpec(
-        enabled=bool(m.get("enabled", False)),
-        intervals=intervals,
-        subsets=tuple(m.get("subsets", DEFAULT_SUBSETS)),
-        cell=float(m.get("cell", 0.2)),
-        stagnation_s=float(m.get("stagnation_s", 1.0)),
+    intervals_raw = fields.read_table(
+        "[maps] intervals", m.get("intervals", DEFAULT_INTERVALS), SpecError
     )
-    imports = data.get("imports", [])
-    if not isinstance(imports, list) or not all(isinstance(m, str) for m in imports):
-        raise SpecError(f"imports must be a list of module names, got {imports!r}")
-    return SweepSpec(str(data.get("name", name)), tuple(entries), dict(env), seeds, maps,
-                     tuple(imports))
+    intervals = {}
+    for key, pair in intervals_raw.items():
+        where = f"[maps] intervals {key!r}"
+        if not isinstance(pair, list | tuple) or len(pair) != 2:
+            raise SpecError(f"{where} must be a [T_s, T_f] pair, got {fields.short(pair)}")
+        intervals[str(key)] = (
+            fields.read_number(f"{where} T_s", pair[0], SpecError),
+            fields.read_number(f"{where} T_f", pair[1], SpecError),
+        )
+    return MapSpec(
+        enabled=fields.read_bool("[maps] enabled", m.get("enabled", False), SpecError),
+        intervals=intervals,
+        subsets=fields.read_str_list("[maps] subsets", m.get("subsets", list(DEFAULT_SUBSETS)),
+                                     SpecError),  # fmt: skip
+        cell=fields.read_number("[maps] cell", m.get("cell", 0.2), SpecError),
+        stagnation_s=fields.read_number("[maps] stagnation_s", m.get("stagnation_s", 1.0),
+                                        SpecError),  # fmt: skip
+    )
 
 
 def load_spec(path: str | Path) -> SweepSpec:
@@ -450,9 +507,15 @@ def load_spec(path: str | Path) -> SweepSpec:
 
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(p.read_bytes().decode("utf-8"))
     except OSError as exc:
         raise SpecError(f"cannot read sweep spec {p}: {exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise SpecError(f"sweep spec {p} is not UTF-8 text: {exc}") from exc
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"sweep spec {p} is not valid TOML: {exc}") from exc
-    return spec_from_dict(data, name=p.stem)
+    try:
+        spec = spec_from_dict(data, name=p.stem)
+    except SpecError as exc:
+        raise SpecError(f"{p}: {exc}") from exc
+    return dataclasses.replace(spec, source=str(p))

@@ -34,8 +34,8 @@ WHEEL_DISTANCE = 0.1054
 ROBOT_MASS = 0.4
 TICKS_PER_SECOND = 10
 MAX_TILES_PER_SIDE = 4096  # floor="tiles": the grid is at most 4096 x 4096 tiles
-
 MAX_CYCLES = 2**31 - 1  # ticks (about 6.8 simulated years); results store int64 columns
+
 
 def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None:
     if isinstance(value, bool) or not isinstance(value, int):
@@ -45,7 +45,6 @@ def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None
         raise ValueError(f"{name}={value!r} is out of range: allowed {allowed}")
 
 
-def _check_float(
 def _as_float(name: str, value: int) -> float:
     # An int given for a float keyword becomes that float, once, here: kernels
     # typed for float64 would otherwise see an int64 (radius squared overflows).
@@ -56,6 +55,7 @@ def _as_float(name: str, value: int) -> float:
         raise ValueError(f"{name}={shown} is out of range: too large for a float") from None
 
 
+def _check_float(
     name: str,
     value: Any,
     low: float,
@@ -213,6 +213,10 @@ class EnvConfig:
             value = getattr(self, f.name)
             if isinstance(value, np.generic) and isinstance(value, np.bool_ | np.number):
                 object.__setattr__(self, f.name, value.item())
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if str(f.type) == "float" and isinstance(value, int) and not isinstance(value, bool):
+                object.__setattr__(self, f.name, _as_float(f.name, value))
         _check_int("n_robots", self.n_robots, 1)
         _check_float("comm_range", self.comm_range, 0.0)
         _check_float("rho_a", self.rho_a, 0.0, 1.0)
@@ -221,10 +225,6 @@ class EnvConfig:
         _check_float("tile_size", self.tile_size, 0.0, 1.0, low_open=True)
         _check_choice("placement", self.placement, PLACEMENTS)
         _check_float("placement_std", self.placement_std, 0.0, 2.0, low_open=True)
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if str(f.type) == "float" and isinstance(value, int) and not isinstance(value, bool):
-                object.__setattr__(self, f.name, _as_float(f.name, value))
         from swarm_decision_env.radio import MAX_MESSAGE_BYTES
 
         _check_int("packet_bytes", self.packet_bytes, MAX_MESSAGE_BYTES, 65_535)
@@ -233,6 +233,9 @@ class EnvConfig:
         _check_int("physics_substeps", self.physics_substeps, 1, 100)
         _check_float("max_speed", self.max_speed, 0.0, 2.0, low_open=True)
         _check_float("arena_size", self.arena_size, 2.0, 100.0)
+        # A range beyond the arena's diagonal reaches every robot already: rejected,
+        # not clamped, so that a table never shows a range that did not apply.
+        _check_float("comm_range", self.comm_range, 0.0, self.arena_size * math.sqrt(2.0))
         if (
             self.floor == "tiles"
             and math.ceil(self.arena_size / self.tile_size) > MAX_TILES_PER_SIDE
@@ -242,9 +245,6 @@ class EnvConfig:
             raise ValueError(
                 f"tile_size={self.tile_size!r} is out of range for floor='tiles' in a "
                 f"{self.arena_size} m arena: allowed [{low:.6g}, 1.0] (at most "
-        # A range beyond the arena's diagonal reaches every robot already: rejected,
-        # not clamped, so that a table never shows a range that did not apply.
-        _check_float("comm_range", self.comm_range, 0.0, self.arena_size * math.sqrt(2.0))
                 f"{MAX_TILES_PER_SIDE} tiles per side)"
             )
         _check_int("stigmergy_keys", self.stigmergy_keys, 1, 16)

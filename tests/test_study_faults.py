@@ -45,9 +45,9 @@ def _spec_file(tmp_path: Path, short: int, long: int) -> Path:
     spec.write_text(
         'name = "faults"\nseeds = 1\nimports = ["idle_policy"]\n'
         '[[policies]]\nname = "idle"\nlabel = "short"\n'
-        f'env = {{ n_robots = 2, max_cycles = [{", ".join(str(20 + i) for i in range(short))}] }}\n'
+        f"env = {{ n_robots = 2, max_cycles = {[20 + i for i in range(short)]} }}\n"
         '[[policies]]\nname = "idle"\nlabel = "long"\n'
-        f'env = {{ n_robots = 2, max_cycles = [{", ".join(str(LONG + i) for i in range(long))}] }}\n'
+        f"env = {{ n_robots = 2, max_cycles = {[LONG + i for i in range(long)]} }}\n"
     )
     return spec
 

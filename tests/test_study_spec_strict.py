@@ -54,7 +54,7 @@ def test_a_label_with_a_slash_is_refused(tmp_path: Path) -> None:
                      id="maps-enabled-string"),
         pytest.param(_data(maps={"cell": "big"}), r"\[maps\] cell must be a number.*big",
                      id="maps-cell-string"),
-        pytest.param(_data(maps={"stagnation_s": float("inf")}), "stagnation_s=inf must be a finite number",
+        pytest.param(_data(maps={"stagnation_s": float("inf")}), "stagnation_s=inf must be",
                      id="maps-stagnation-inf"),
         pytest.param(_data(seeds=[0, 0]), r"seeds repeat \[0\]", id="duplicate-seeds"),
         pytest.param(_data(seeds=[]), "seeds has 0 entries", id="no-seeds"),

@@ -27,6 +27,7 @@ FLOOR_MODELS = ("bernoulli", "tiles")
 PLACEMENTS = ("uniform", "normal")
 CONFLICT_HANDLERS = ("max_value", "min_value")
 RENDER_MODES = ("human", "rgb_array")
+PHYSICS_BACKENDS = ("pymunk", "fast")
 
 # Khepera IV, the study's robot (docs/environment.md, "The world").
 ROBOT_RADIUS = 0.0704
@@ -145,6 +146,12 @@ class EnvConfig:
         physics_substeps: Chipmunk substeps per tick, in [1, 100]. The default 10
             is ARGoS's; fewer are cheaper but shift the study's metrics at high
             density (docs/physics_fidelity.md), so lower it only knowingly.
+        physics: The rigid-body backend: ``"pymunk"`` (Chipmunk through pymunk,
+            the reference) or ``"fast"`` (the same model compiled with numba,
+            :class:`~swarm_decision_env.physics_fast.FastSwarmPhysics`: a lone
+            robot, a single contact or a wall slide follow pymunk to rounding,
+            a jam solves its contacts in another order; docs/physics_fidelity.md,
+            "Physics backends").
         max_speed: Wheel speed limit in m/s, in (0, 2].
         arena_size: Side of the square arena in metres, in [2, 100]; the zones,
             beacons and light scale with it (4 m in the study).
@@ -173,8 +180,9 @@ class EnvConfig:
             ``"study"`` (every quirk of the study's stack on, to reproduce its
             published numbers); see :mod:`swarm_decision_env.quirks`.
         quirks: Explicit quirk names (a tuple, any subset of
-            :data:`swarm_decision_env.quirks.QUIRKS`) replacing the profile's set;
-            None (default) takes the profile's.
+            :data:`swarm_decision_env.quirks.QUIRKS`, or one string joining them
+            with "+", e.g. ``"light_index+first_put_zero"``; ``""`` is none)
+            replacing the profile's set; None (default) takes the profile's.
     """
 
     n_robots: int = 20
@@ -189,6 +197,7 @@ class EnvConfig:
     packet_loss: float = 0.0
     max_cycles: int = 60_000
     physics_substeps: int = 10
+    physics: str = "pymunk"
     max_speed: float = 0.5
     arena_size: float = 4.0
     stigmergy_keys: int = 2
@@ -203,7 +212,7 @@ class EnvConfig:
     render_mode: str | None = None
     render_radio_links: bool = False
     profile: str = "default"
-    quirks: tuple[str, ...] | None = None
+    quirks: tuple[str, ...] | str | None = None
 
     def __post_init__(self) -> None:
         """Validate every field; raise TypeError or ValueError naming it."""
@@ -231,6 +240,7 @@ class EnvConfig:
         _check_float("packet_loss", self.packet_loss, 0.0, 1.0, high_open=True)
         _check_int("max_cycles", self.max_cycles, 1, MAX_CYCLES)
         _check_int("physics_substeps", self.physics_substeps, 1, 100)
+        _check_choice("physics", self.physics, PHYSICS_BACKENDS)
         _check_float("max_speed", self.max_speed, 0.0, 2.0, low_open=True)
         _check_float("arena_size", self.arena_size, 2.0, 100.0)
         # A range beyond the arena's diagonal reaches every robot already: rejected,
@@ -265,11 +275,14 @@ class EnvConfig:
         if self.render_mode is not None:
             _check_choice("render_mode", self.render_mode, RENDER_MODES)
         _check_bool("render_radio_links", self.render_radio_links)
+        if isinstance(self.quirks, str):  # "a+b": the form a sweep file's axis can hold
+            names = tuple(q for q in self.quirks.split("+") if q)
+            object.__setattr__(self, "quirks", names)
         if self.quirks is not None:
-            if isinstance(self.quirks, str) or not isinstance(self.quirks, tuple | list):
+            if not isinstance(self.quirks, tuple | list):
                 raise TypeError(
-                    f"quirks must be a tuple of quirk names or None, got "
-                    f"{type(self.quirks).__name__} {self.quirks!r}"
+                    f"quirks must be a tuple of quirk names, a '+'-joined string of them "
+                    f"or None, got {type(self.quirks).__name__} {self.quirks!r}"
                 )
             if not all(isinstance(q, str) for q in self.quirks):
                 raise TypeError(f"quirks must hold quirk names (str), got {self.quirks!r}")

@@ -271,3 +271,51 @@ def test_huge_finite_actions_are_clipped_not_rejected() -> None:
     for agent in obs_a:
         np.testing.assert_array_equal(obs_a[agent], obs_b[agent])
     np.testing.assert_array_equal(wild.world.positions, tame.world.positions)
+
+
+def _Config(**kwargs):  # noqa: N802 - reads as the class it builds
+    from swarm_decision_env.config import EnvConfig
+
+    return EnvConfig(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "field"),
+    [
+        pytest.param({"profile": "argos"}, ValueError, "profile", id="profile-unknown"),
+        pytest.param({"quirks": ("light_index", "nope")}, ValueError, "quirks", id="quirk-unknown"),
+        pytest.param({"quirks": "light_index+nope"}, ValueError, "quirks", id="quirk-string-bad"),
+        pytest.param({"quirks": 3}, TypeError, "quirks", id="quirks-not-a-tuple"),
+        pytest.param({"quirks": (1, 2)}, TypeError, "quirks", id="quirks-not-names"),
+    ],
+)
+def test_bad_profile_or_quirks_name_the_field(kwargs: dict, error: type, field: str) -> None:
+    with pytest.raises(error, match=field):
+        _Config(**kwargs)
+
+
+def test_keep_local_quirk_needs_a_built_in_conflict_handler() -> None:
+    from numba import njit
+
+    @njit
+    def newer_writer(local_value, local_writer, value, writer):
+        return writer > local_writer
+
+    with pytest.raises(ValueError, match="keep_local_on_equal"):
+        _Config(quirks=("keep_local_on_equal",), conflict_handler=newer_writer)
+    assert _Config(conflict_handler=newer_writer).active_quirks == frozenset()
+
+
+def test_profiles_and_explicit_quirks_resolve() -> None:
+    from swarm_decision_env.quirks import QUIRKS, study_quirks
+
+    assert _Config().active_quirks == frozenset()
+    assert _Config(profile="study").active_quirks == frozenset(QUIRKS)
+    only = _Config(profile="study", quirks=("light_index",))  # explicit replaces the profile's
+    assert only.active_quirks == {"light_index"}
+    joined = _Config(quirks="light_index+first_put_zero")  # a sweep file's form
+    assert joined.quirks == ("first_put_zero", "light_index")
+    assert _Config(quirks="").active_quirks == frozenset()
+    assert set(study_quirks(("light_index",))) == set(QUIRKS) - {"light_index"}
+    with pytest.raises(ValueError, match="quirks"):
+        study_quirks(("nope",))

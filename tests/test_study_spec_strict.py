@@ -103,3 +103,8 @@ def test_the_cli_exits_2_on_an_unsafe_name(tmp_path: Path, capsys: pytest.Captur
     assert status == 2
     assert "escape.toml: name='../../outside' is not allowed" in capsys.readouterr().err
     assert not (tmp_path / "r").exists()
+
+
+def test_a_list_inside_an_axis_is_one_value_of_a_list_keyword() -> None:
+    spec = spec_from_dict(_data(env={"quirks": [["light_index"], []], "max_cycles": 5}))
+    assert sorted(t.env["quirks"] for t in spec.validate()) == [[], ["light_index"]]

@@ -103,16 +103,20 @@ def check_seeds(seeds: Sequence[Any], error: type[Exception]) -> tuple[int, ...]
 
 
 def check_axes(scope: str, env: Mapping[str, Any], error: type[Exception]) -> None:
-    """Check the grid axes of an env table: no empty list, no repeated value, no table."""
+    """Check the grid axes of an env table: no empty list, no repeated value, no table.
+
+    A list is an axis (``n_robots = [2, 4]``); a keyword whose value is itself a
+    list takes a list of them (``quirks = [["light_index"]]``).
+    """
     for key, value in env.items():
         if isinstance(value, Mapping):
             raise error(f"{scope} {key} must be a value or a list of values, not a table")
         if isinstance(value, list | tuple):
             if not value:
                 raise error(f"{scope} {key} = [] is an empty grid axis: give at least one value")
-            for v in value:
-                if isinstance(v, Mapping | list | tuple):
-                    raise error(f"{scope} {key} = {short(value)}: an axis holds plain values")
+            for v in value:  # a list in an axis is one value (of quirks, say), a table is not
+                if isinstance(v, Mapping):
+                    raise error(f"{scope} {key} = {short(value)}: an axis holds values, not tables")
             if len({(type(v).__name__, repr(v)) for v in value}) != len(value):
                 raise error(f"{scope} {key} = {short(value)} repeats a value: list each once")
 

@@ -138,8 +138,20 @@ class ResultsDir:
         return sorted(p for p in (self.root / ROWS).iterdir() if p.suffix == ".parquet")
 
     def _check_files(self) -> None:
+        self._verified: dict[Path, tuple[int, int, pa.Table]] = {}
+        expected = schema()
         for p in self._row_files():
-            _read_row_file(p)
+            self._table(p, expected)
+
+    def _table(self, path: Path, expected: pa.Schema) -> pa.Table:
+        # A file read whole and verified once is not read again while unchanged.
+        info = path.stat()
+        known = self._verified.get(path)
+        if known is not None and known[:2] == (info.st_mtime_ns, info.st_size):
+            return known[2]
+        table = _read_row_file(path, expected)
+        self._verified[path] = (info.st_mtime_ns, info.st_size, table)
+        return table
 
     def keys(self) -> set[str]:
         """Return the config hashes of the rows already written."""
@@ -191,7 +203,10 @@ class ResultsDir:
         files = self._row_files()
         if not files:
             return schema().empty_table().to_pandas()
-        tables = [_read_row_file(p, columns) for p in files]
+        expected = schema()
+        tables = [self._table(p, expected) for p in files]
+        if columns is not None:
+            tables = [t.select([c for c in columns if c in t.column_names]) for t in tables]
         table = pa.concat_tables(tables, promote_options="default")
         return table.to_pandas()
 
@@ -199,7 +214,7 @@ class ResultsDir:
 _KEY_COLUMNS = ("config_hash", "policy", "label", "seed", "error")
 
 
-def _read_row_file(path: Path, columns: list[str] | None = None) -> pa.Table:
+def _read_row_file(path: Path, expected: pa.Schema) -> pa.Table:
     """Read one row file whole, checking its page checksums and its schema.
 
     Raises:
@@ -207,10 +222,10 @@ def _read_row_file(path: Path, columns: list[str] | None = None) -> pa.Table:
     """
     advice = "move it away and re-run, nothing was changed"
     try:
-        table = pq.read_table(path, page_checksum_verification=True)
+        with pq.ParquetFile(path, page_checksum_verification=True) as f:
+            table = f.read()
     except (OSError, pa.ArrowException) as exc:
         raise ResultsError(f"results file {path} cannot be read ({exc}); {advice}") from exc
-    expected = schema()
     names = set(table.column_names)
     missing = [c for c in _KEY_COLUMNS if c not in names]
     wrong = [
@@ -229,6 +244,4 @@ def _read_row_file(path: Path, columns: list[str] | None = None) -> pa.Table:
             else f"its config_hash {key[0]!r} is not its file name"
         )  # fmt: skip
         raise ResultsError(f"results file {path} is not a row of this package ({why}); {advice}")
-    if columns is not None:
-        table = table.select([c for c in columns if c in names])
     return table

@@ -77,7 +77,10 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
     ``belief`` Box(0, 1, (1,)); ``put`` MultiBinary(K) with ``put_value``
     Box(0, 1, (K,)); ``get`` MultiBinary(K); ``opinion`` Discrete(3)
     (undecided / A / B). Out-of-range values are clipped; NaN or inf raises
-    ``ValueError`` naming the robot.
+    ``ValueError`` naming the robot. Nothing else is guessed: non-numbers
+    (``TypeError``), other shapes (``ValueError``), unknown agents or keys
+    (``KeyError``) are refused by name, and ``step`` before ``reset`` or after
+    the episode ended raises ``RuntimeError`` (see :mod:`swarm_decision_env.actions`).
 
     ## Observation Space
 

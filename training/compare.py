@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from swarm_decision_env.baselines import run_episode
+from swarm_decision_env.workers import kill_workers, process_pool
 
 
 def _episode(job: tuple[str, dict[str, Any], int, dict[str, Any]]) -> dict[str, Any]:
@@ -61,9 +61,14 @@ def evaluate(
         for job in jobs:
             keep(_episode(job))
     else:
-        with ProcessPoolExecutor(workers) as pool:
+        pool = process_pool(workers)  # workers die with this process and ignore Ctrl-C
+        try:
             for row in pool.map(_episode, jobs):
                 keep(row)
+        except BaseException:
+            kill_workers(pool)  # Ctrl-C or an episode that raised: do not wait for the rest
+            raise
+        pool.shutdown(wait=True)
     return rows
 
 

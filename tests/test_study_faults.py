@@ -37,6 +37,7 @@ class Idle(SwarmPolicy):
 register("idle", Idle)
 '''
 LONG = 5_000_000  # ticks: minutes of wall time, so these are in flight when the driver goes
+START_S = 240  # a ceiling, not the usual time: a cold numba cache compiles the kernels first
 
 
 def _spec_file(tmp_path: Path, short: int, long: int) -> Path:
@@ -104,7 +105,8 @@ def test_sigkill_of_the_driver_leaves_no_process_behind(tmp_path: Path) -> None:
     proc = _start(tmp_path, _spec_file(tmp_path, short=2, long=2), out)
     try:
         # Two workers and the resource tracker, the short rows back: the long ones run.
-        _wait_for(lambda: len(_rows(out)) >= 2 and len(_children(proc.pid)) >= 3, 90, "workers")
+        running = lambda: len(_rows(out)) >= 2 and len(_children(proc.pid)) >= 3  # noqa: E731
+        _wait_for(running, START_S, "workers")
         children = _children(proc.pid)
         proc.kill()
         proc.wait()
@@ -123,7 +125,7 @@ def test_ctrl_c_exits_within_2_s_and_keeps_every_finished_row(tmp_path: Path) ->
     out = tmp_path / "results"
     proc = _start(tmp_path, _spec_file(tmp_path, short=3, long=2), out)
     try:
-        _wait_for(lambda: len(_rows(out)) >= 3 and len(_children(proc.pid)) >= 3, 90, "rows")
+        _wait_for(lambda: len(_rows(out)) >= 3 and len(_children(proc.pid)) >= 3, START_S, "rows")
         children = _children(proc.pid)
         start = time.monotonic()
         proc.send_signal(signal.SIGINT)

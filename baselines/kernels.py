@@ -101,17 +101,27 @@ def _set_goal(i: int, gx: float, gy: float, par: np.ndarray, mem: np.ndarray,
 
 
 @njit(cache=True, inline="always")
-def _avoid(
-    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, mem: np.ndarray,
-    imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
-) -> bool:  # fmt: skip
-    # The env's avoidance predicate on robot i's proximity row; if it holds, steer
-    # along minus the obstacle vector and count the tick.
+def _predicate(
+    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, imem: np.ndarray,
+    avoid_now: np.ndarray,
+) -> tuple[bool, float, float]:  # fmt: skip
+    # The env's avoidance predicate on robot i's proximity row, recorded and counted.
     o = off[O_PROX]
     flag, ox, oy = obstacle_row(obs[i, o : o + 8], par[P_AVOID_LENGTH], par[P_AVOID_ANGLE])
     avoid_now[i] = flag
     if flag:
         imem[i, I_AVOID] += 1
+    return flag, ox, oy
+
+
+@njit(cache=True, inline="always")
+def _avoid(
+    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, mem: np.ndarray,
+    imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
+) -> bool:  # fmt: skip
+    # If the predicate holds, steer along minus the obstacle vector.
+    flag, ox, oy = _predicate(obs, i, off, par, imem, avoid_now)
+    if flag:
         norm = math.hypot(ox, oy)
         speed = par[P_AVOIDANCE_SPEED]
         _set_goal(i, -ox / norm * speed, -oy / norm * speed, par, mem, out)
@@ -158,11 +168,7 @@ def _hold(
     # A tick without a goto: the previous goal again. The avoidance flag and
     # counter still follow the env's predicate, so they keep matching its
     # ``avoiding`` info (the scripts' own counter skips these few ticks).
-    o = off[O_PROX]
-    flag = obstacle_row(obs[i, o : o + 8], par[P_AVOID_LENGTH], par[P_AVOID_ANGLE])[0]
-    avoid_now[i] = flag
-    if flag:
-        imem[i, I_AVOID] += 1
+    _predicate(obs, i, off, par, imem, avoid_now)
     out[i, A_MOVE_X] = mem[i, S_GOAL_X]
     out[i, A_MOVE_Y] = mem[i, S_GOAL_Y]
 

@@ -72,28 +72,6 @@ def obstacle_row(
 
 
 @njit(cache=True, inline="always")
-def light_row(light: np.ndarray, last_x: float, last_y: float) -> tuple[float, float]:
-    """One robot's light direction, a unit vector.
-
-    The summed light vector when more than 2 sensors read > 0, else the last
-    direction (``last_x``, ``last_y``).
-    """
-    lx = 0.0
-    ly = 0.0
-    lit = 0
-    for k in range(8):
-        v = float(light[k])
-        if v > 0.0:
-            lit += 1
-        lx += v * _COS[k]
-        ly += v * _SIN[k]
-    norm = math.hypot(lx, ly)
-    if lit > MIN_LIT_SENSORS and norm > 0.0:
-        return lx / norm, ly / norm
-    return last_x, last_y
-
-
-@njit(cache=True, inline="always")
 def taxis_row(light: np.ndarray, speed: float) -> tuple[bool, float, float]:
     """One robot's (anti)phototaxis goal from its 8 light readings, as the scripts do.
 
@@ -118,6 +96,19 @@ def taxis_row(light: np.ndarray, speed: float) -> tuple[bool, float, float]:
     if lit > MIN_LIT_SENSORS and norm > 0.0:
         return True, lx / norm * speed, ly / norm * speed
     return False, 0.0, 0.0
+
+
+@njit(cache=True, inline="always")
+def light_row(light: np.ndarray, last_x: float, last_y: float) -> tuple[float, float]:
+    """One robot's light direction, a unit vector.
+
+    The summed light vector when more than 2 sensors read > 0, else the last
+    direction (``last_x``, ``last_y``).
+    """
+    valid, lx, ly = taxis_row(light, 1.0)
+    if valid:
+        return lx, ly
+    return last_x, last_y
 
 
 @njit(cache=True, inline="always")

@@ -1,29 +1,59 @@
-"""Env steps per second with random actions, next to the bare pymunk step.
+"""Env steps per second, next to the bare physics step, on both physics backends.
 
-For each swarm size N the script builds the env (for N > 150 the arena grows
-so that the nest keeps the density of N = 150 in the study's 4 m arena), draws
-20 sets of random actions from the action spaces before timing (opinions held
-undecided, so that no random consensus ends the episode mid-timing), and times:
+Two tables. For each swarm size N (for N > 150 the arena grows so that the
+nest keeps the density of N = 150 in the study's 4 m arena):
 
-- ``dict``: ``env.step`` through the PettingZoo dict API (actions cycled);
-- ``batch``: ``env.step_batch`` with the same actions as arrays (the fast path);
-- ``pymunk``: the bare pymunk step of the same bodies and joints
-  (``physics_substeps`` calls of ``space.step``), nothing else.
+1. ``backends`` (``physics="pymunk"`` and ``physics="fast"``):
 
-Figures are steps per second on one core, and the ratio of each env column to
-the bare pymunk column measured in the same run (machines are noisy: compare
-ratios, not absolute numbers across runs).
+   - ``physics``: the bare physics step (``physics.step(forward, turn)``, the
+     backend's whole tick: ``physics_substeps`` Chipmunk steps and reading the
+     state back) replaying the same recorded drive on both backends: the
+     wheels Division of Labor commanded in an episode, from the state where
+     the recording started;
+   - ``env + DoL``: the whole env through ``env.step_batch(policy.act(obs))``
+     with Division of Labor in the loop (opinions held undecided, so that no
+     consensus ends the episode mid-timing), after a warm-up;
 
-Usage: ``python benchmarks/step_throughput.py [--ticks 1000] [--sizes 10 50 150]``
+   each as ticks per second of process CPU time (``time.process_time()``,
+   which other processes on a loaded machine disturb far less than the wall
+   clock; everything here runs on one thread), the fast / pymunk ratio, and
+   the fast backend's cost per robot-step. The backends alternate and each
+   figure is the best of ``--repeats`` runs, so that load from other
+   processes biases the ratios as little as possible (``os.getloadavg()`` is
+   printed per row).
+   A last row compares the fast backend's cost per robot-step at N = 1000 with
+   N = 100 at the same density (arena 4 sqrt(N / 150) m for both).
+
+2. ``api`` (the default backend, random actions drawn from the action spaces
+   before timing, opinions undecided): ``dict`` (``env.step`` through the
+   PettingZoo dict API), ``batch`` (``env.step_batch``, the fast path) and
+   ``pymunk`` (the bare pymunk step of the same bodies: ``physics_substeps``
+   calls of ``space.step``, nothing else), with each env column's ratio to
+   the bare pymunk column (wall clock).
+
+Figures are ticks per second on one core: quote ratios measured in one run,
+not absolute numbers across runs.
+
+Usage: ``python benchmarks/step_throughput.py [--ticks 1000] [--sizes 10 20 50 150 500 1000]
+[--tables backends api] [--repeats 3] [--substeps K]``
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
+from typing import Any
+
+import numpy as np
 
 from swarm_decision_env import SwarmAction, swarm_decision_v0
+from swarm_decision_env.baselines import make
+from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.world import make_physics
+
+BACKENDS = ("pymunk", "fast")
 
 
 def arena_for(n: int) -> float:
@@ -66,24 +96,164 @@ def measure(n: int, ticks: int, substeps: int | None) -> dict[str, float]:
     return {"dict": dict_rate, "batch": batch_rate, "pymunk": pymunk_rate}
 
 
+def _undecided(action: SwarmAction) -> SwarmAction:
+    action.opinion = np.zeros(len(action.opinion), np.int64)
+    return action
+
+
+def _policy_env(
+    n: int, arena: float, physics: str, ticks: int, substeps: int | None
+) -> tuple[SwarmDecisionEnv, Any, Any]:
+    kwargs: dict[str, Any] = {
+        "n_robots": n, "comm_range": 0.8, "arena_size": arena, "physics": physics,
+        "max_cycles": 10 * ticks + 10_000,
+    }  # fmt: skip
+    if substeps is not None:
+        kwargs["physics_substeps"] = substeps
+    env = SwarmDecisionEnv(**kwargs)
+    policy = make("division_of_labor")
+    step = env.reset_batch(seed=0)
+    policy.reset(env.possible_agents, env.layout, seed=0)
+    return env, policy, step
+
+
+def record_drive(
+    n: int, arena: float, ticks: int, warmup: int, substeps: int | None
+) -> tuple[np.ndarray, np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
+    """The start state and ``ticks`` ticks of (forward, turn) that DoL drove, after a warm-up."""
+    env, policy, step = _policy_env(n, arena, "pymunk", ticks + warmup, substeps)
+    for _ in range(warmup):
+        step = env.step_batch(_undecided(policy.act(step.observations)))
+    assert env.world is not None
+    physics = env.world.physics
+    start_pos, start_head = physics.positions.copy(), physics.headings.copy()
+    drive: list[tuple[np.ndarray, np.ndarray]] = []
+    inner = physics.step
+
+    def recorder(forward: np.ndarray, turn: np.ndarray) -> None:
+        drive.append((forward.copy(), turn.copy()))
+        inner(forward, turn)
+
+    physics.step = recorder  # type: ignore[method-assign]
+    for _ in range(ticks):
+        step = env.step_batch(_undecided(policy.act(step.observations)))
+    return start_pos, start_head, drive
+
+
+def time_physics(
+    backend: str, start: tuple[np.ndarray, np.ndarray], drive: list, arena: float, substeps: int
+) -> float:
+    """Ticks per CPU second of the bare physics step replaying ``drive`` from ``start``."""
+    physics = make_physics(backend, start[0], start[1], arena / 2.0, substeps)
+    physics.step(*drive[0])  # compiled or loaded from the cache before the timer
+    physics = make_physics(backend, start[0], start[1], arena / 2.0, substeps)
+    begin = time.process_time()
+    for forward, turn in drive:
+        physics.step(forward, turn)
+    return len(drive) / (time.process_time() - begin)
+
+
+def time_env(
+    backend: str, n: int, arena: float, ticks: int, warmup: int, substeps: int | None
+) -> float:
+    """Ticks per CPU second of the whole env with Division of Labor in the loop."""
+    env, policy, step = _policy_env(n, arena, backend, ticks + warmup, substeps)
+    for _ in range(warmup):
+        step = env.step_batch(_undecided(policy.act(step.observations)))
+    begin = time.process_time()
+    for _ in range(ticks):
+        step = env.step_batch(_undecided(policy.act(step.observations)))
+    return ticks / (time.process_time() - begin)
+
+
+def compare_backends(
+    n: int, arena: float, ticks: int, warmup: int, repeats: int, substeps: int | None
+) -> dict[str, float]:
+    """Best-of-``repeats`` ticks/s of the bare physics and the whole env on both backends."""
+    k = substeps if substeps is not None else 10
+    start_pos, start_head, drive = record_drive(n, arena, ticks, warmup, substeps)
+    best = dict.fromkeys([f"{kind} {b}" for kind in ("physics", "env") for b in BACKENDS], 0.0)
+    for _ in range(repeats):
+        for b in BACKENDS:  # alternate, so that a change of load hits both alike
+            rate = time_physics(b, (start_pos, start_head), drive, arena, k)
+            best[f"physics {b}"] = max(best[f"physics {b}"], rate)
+        for b in BACKENDS:
+            rate = time_env(b, n, arena, ticks, warmup, substeps)
+            best[f"env {b}"] = max(best[f"env {b}"], rate)
+    return best
+
+
+def backends_table(sizes: list[int], ticks: int, repeats: int, substeps: int | None) -> None:
+    """Print the backend comparison (table 1)."""
+    print(
+        f"Backends: ticks per CPU second, best of {repeats}, {ticks} timed ticks after a "
+        f"100-tick warm-up; substeps {substeps or 10}; R = 0.8 m; Division of Labor drives"
+    )
+    print(
+        "| N | arena m | physics pymunk t/s | physics fast t/s | physics fast/pymunk "
+        "| env+DoL pymunk t/s | env+DoL fast t/s | env fast/pymunk "
+        "| fast physics us/robot-step | fast env us/robot-step | load 1 min |"
+    )
+    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for n in sizes:
+        r = compare_backends(n, arena_for(n), ticks, 100, repeats, substeps)
+        print(
+            f"| {n} | {arena_for(n):.2f} | {r['physics pymunk']:.0f} | {r['physics fast']:.0f} "
+            f"| {r['physics fast'] / r['physics pymunk']:.2f} | {r['env pymunk']:.0f} "
+            f"| {r['env fast']:.0f} | {r['env fast'] / r['env pymunk']:.2f} "
+            f"| {1e6 / (r['physics fast'] * n):.2f} | {1e6 / (r['env fast'] * n):.2f} "
+            f"| {os.getloadavg()[0]:.2f} |",
+            flush=True,
+        )
+    # Scaling of the fast backend at one density (that of 150 robots in 4 m).
+    cost = {}
+    for n in (100, 1000):
+        arena = 4.0 * math.sqrt(n / 150.0)
+        r = compare_backends(n, arena, ticks, 100, repeats, substeps)
+        cost[n] = (1e6 / (r["physics fast"] * n), 1e6 / (r["env fast"] * n))
+    print(
+        f"\nFast backend, us per robot-step at the density of 150 robots in 4 m: physics "
+        f"{cost[100][0]:.2f} (N = 100) -> {cost[1000][0]:.2f} (N = 1000), ratio "
+        f"{cost[1000][0] / cost[100][0]:.2f}; whole env {cost[100][1]:.2f} -> "
+        f"{cost[1000][1]:.2f}, ratio {cost[1000][1] / cost[100][1]:.2f}; load "
+        f"{os.getloadavg()[0]:.2f}",
+        flush=True,
+    )
+
+
+def api_table(sizes: list[int], ticks: int, substeps: int | None) -> None:
+    """Print the dict / batch / bare pymunk table of the default backend (table 2)."""
+    print(f"\nAPI, default backend, random actions, {ticks} timed ticks")
+    print(f"{'N':>6} {'arena m':>8} {'dict steps/s':>13} {'batch steps/s':>14} "
+          f"{'pymunk steps/s':>15} {'dict/pymunk':>12} {'batch/pymunk':>13}")  # fmt: skip
+    for n in sizes:
+        r = measure(n, ticks, substeps)
+        print(
+            f"{n:>6} {arena_for(n):>8.2f} {r['dict']:>13.0f} {r['batch']:>14.0f} "
+            f"{r['pymunk']:>15.0f} {r['dict'] / r['pymunk']:>12.2f} "
+            f"{r['batch'] / r['pymunk']:>13.2f}",
+            flush=True,
+        )
+
+
 def main() -> None:
-    """Print the throughput table."""
+    """Print the throughput tables."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ticks", type=int, default=1000, help="timed ticks per size")
-    parser.add_argument("--sizes", type=int, nargs="+", default=[10, 50, 150, 500, 1000])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 50, 150, 500, 1000])
+    parser.add_argument("--tables", nargs="+", default=["backends", "api"],
+                        choices=["backends", "api"])  # fmt: skip
+    parser.add_argument("--repeats", type=int, default=3, help="best of, per backend figure")
     parser.add_argument(
         "--substeps", type=int, default=None, help="physics substeps (default: env default)"
     )
     args = parser.parse_args()
-    print(f"{'N':>6} {'arena m':>8} {'dict steps/s':>13} {'batch steps/s':>14} "
-          f"{'pymunk steps/s':>15} {'dict/pymunk':>12} {'batch/pymunk':>13}")  # fmt: skip
-    for n in args.sizes:
-        r = measure(n, args.ticks, args.substeps)
-        print(
-            f"{n:>6} {arena_for(n):>8.2f} {r['dict']:>13.0f} {r['batch']:>14.0f} "
-            f"{r['pymunk']:>15.0f} {r['dict'] / r['pymunk']:>12.2f} "
-            f"{r['batch'] / r['pymunk']:>13.2f}"
-        )
+    print(f"load average at start (1, 5, 15 min): {os.getloadavg()}")
+    if "backends" in args.tables:
+        backends_table(args.sizes, args.ticks, args.repeats, args.substeps)
+    if "api" in args.tables:
+        api_table(args.sizes, args.ticks, args.substeps)
+    print(f"\nload average at end (1, 5, 15 min): {os.getloadavg()}")
 
 
 if __name__ == "__main__":

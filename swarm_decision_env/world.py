@@ -17,6 +17,7 @@ from swarm_decision_env.config import WHEEL_DISTANCE, EnvConfig
 from swarm_decision_env.drive import body_velocity, wheel_speeds
 from swarm_decision_env.neighbors import neighbour_lists
 from swarm_decision_env.physics import SwarmPhysics
+from swarm_decision_env.physics_fast import FastSwarmPhysics
 from swarm_decision_env.placement import place_robots
 from swarm_decision_env.radio import Radio
 from swarm_decision_env.sensors import (
@@ -28,6 +29,22 @@ from swarm_decision_env.sensors import (
     proximity_kernel,
 )
 from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, KEEP_LOCAL_SUFFIX, Replicas
+
+
+def make_physics(
+    backend: str, positions: np.ndarray, headings: np.ndarray, half: float, substeps: int
+) -> SwarmPhysics | FastSwarmPhysics:
+    """Build the rigid-body world of the ``physics`` backend ("pymunk" or "fast").
+
+    Both backends simulate the same model and share one interface: the
+    constructor (positions, headings, half, substeps), ``step(forward, turn)``
+    and ``positions``, ``headings``, ``n``, ``substeps``, ``dt``.
+    """
+    if backend == "fast":
+        return FastSwarmPhysics(positions, headings, half, substeps)
+    if backend == "pymunk":
+        return SwarmPhysics(positions, headings, half, substeps)
+    raise ValueError(f"physics={backend!r} is not allowed: choose one of ['pymunk', 'fast']")
 
 
 @dataclass
@@ -68,7 +85,9 @@ class World:
         positions, headings = place_robots(
             n, config.arena_size, config.placement, config.placement_std, rng
         )
-        self.physics = SwarmPhysics(positions, headings, self.arena.half, config.physics_substeps)
+        self.physics = make_physics(
+            config.physics, positions, headings, self.arena.half, config.physics_substeps
+        )
         quirks = config.active_quirks
         self._light_quirk = "light_index" in quirks
         self._inside_miss = "proximity_inside_miss" in quirks

@@ -2,12 +2,13 @@
 
 Most behaviour tests need robots standing at known places, which the env's
 random nest placement never gives. The ``placed_env`` fixture builds an env,
-resets it, then swaps its physics for a fresh
-:class:`~swarm_decision_env.physics.SwarmPhysics` whose bodies start at the
-given positions and headings (the world keeps its arena, floor, radio and
-stigmergy replicas, which do not depend on where robots are). Robots given
-zero move actions (:func:`idle`) then stay exactly where they were put: the
-control bodies get zero velocity and the joints have no bias to correct.
+resets it, then swaps its physics for a fresh world of the env's configured
+backend (``physics``: :func:`swarm_decision_env.world.make_physics`) whose
+bodies start at the given positions and headings (the world keeps its arena,
+floor, radio and stigmergy replicas, which do not depend on where robots
+are). Robots given zero move actions (:func:`idle`) then stay exactly where
+they were put: the control bodies get zero velocity and the joints have no
+bias to correct.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import pytest
 from swarm_decision_env import swarm_decision_v0
 from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.env import SwarmDecisionEnv
-from swarm_decision_env.physics import SwarmPhysics
+from swarm_decision_env.world import make_physics
 
 
 def place(
@@ -42,7 +43,8 @@ def place(
     n = env.config.n_robots
     assert pos.shape[0] == n, f"{pos.shape[0]} positions for {n} robots"
     head = np.zeros(n) if headings is None else np.asarray(headings, np.float64).reshape(n)
-    world.physics = SwarmPhysics(pos, head, world.arena.half, env.config.physics_substeps)
+    cfg = env.config
+    world.physics = make_physics(cfg.physics, pos, head, world.arena.half, cfg.physics_substeps)
     world.readings = world.sense()
 
 

@@ -42,7 +42,7 @@ lint: setup
 	$(PY) -m mypy
 
 docs: setup
-	$(PY) -m mkdocs build --strict --quiet --site-dir $(VENV)/site
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict --quiet --site-dir $(VENV)/site
 
 test: lint docs
 	$(PY) -m pytest -n $(PYTEST_WORKERS) --durations=10

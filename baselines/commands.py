@@ -121,8 +121,10 @@ def register(subparsers: Any) -> None:
         help="ticks per video frame (10 = one frame per simulated second)",
     )  # fmt: skip
     run.add_argument("--fps", type=float, default=10.0, help="video frames per second")
-    run.add_argument("--video-size", type=int, default=600,
-                     help="video frame width in pixels (the height follows)")  # fmt: skip
+    run.add_argument(
+        "--video-size", type=int, default=640,
+        help="video frame width in pixels, rounded up to a multiple of 16 (the height follows)",
+    )  # fmt: skip
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     run.set_defaults(func=run_command)
 

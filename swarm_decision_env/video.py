@@ -4,7 +4,7 @@ The frames are the env's ``rgb_array`` render.
 
 ``swarm-decision run --video out.gif`` uses it; so can any script::
 
-    recorder = VideoRecorder(env, frame_every=10, width=600, title="Honey Bee, N = 20")
+    recorder = VideoRecorder(env, frame_every=10, width=640, title="Honey Bee, N = 20")
     run_episode("honey_bee", seed=0, env=env, on_step=recorder.on_step)
     recorder.save("out.gif", fps=10)
 
@@ -51,7 +51,7 @@ class VideoRecorder:
     """
 
     def __init__(
-        self, env: SwarmDecisionEnv, frame_every: int = 10, width: int = 600, title: str = ""
+        self, env: SwarmDecisionEnv, frame_every: int = 10, width: int = 640, title: str = ""
     ) -> None:
         import pygame
 

@@ -8,8 +8,11 @@
   quivers, a row per robot subset, a column per N, over the ``end`` interval
   (or the last one recorded). An arrow is the mean displacement per tick in
   its cell, drawn at a scale per panel that its key (a reference arrow
-  labelled in m/s, above the panel) states; the colour is the robot-ticks
-  seen in the cell, on one logarithmic scale per figure with its colourbar.
+  labelled in m/s, above the panel) states; an arrow longer than
+  :data:`CAP_CELLS` cells (a few fast, rarely visited cells) is drawn at that
+  length so that it does not cover its neighbours. The colour is the
+  robot-ticks seen in the cell, on one logarithmic scale per figure with its
+  colourbar.
 
 Both draw the arena in metres (ticks on the outer panels) with the zone
 borders dashed and the zones named in the first column (A above the nest,
@@ -31,6 +34,7 @@ import pandas as pd
 from matplotlib.collections import LineCollection
 from matplotlib.colors import LogNorm
 from matplotlib.patches import Rectangle
+from matplotlib.ticker import FuncFormatter, NullFormatter
 
 from swarm_decision_env.names import display_name
 from swarm_decision_env.study.figures import FORMATS, save
@@ -40,6 +44,7 @@ from swarm_decision_env.study.results import ResultsDir
 LOG_DECADES = 3.0  # the colour scales span at most this many decades below their maximum
 TICKS_PER_SECOND = 10
 PANEL_IN = 2.1  # panel side in inches
+CAP_CELLS = 1.5  # quiver arrows longer than this many cells are drawn at this length
 _ZONE_NAMES = {"a": "zone A", "b": "zone B", "nest": "the nest"}
 
 
@@ -181,7 +186,11 @@ class Mosaic:
         box = self.ax.get_position()
         fig_w = self.fig.get_figwidth()
         cax = self.fig.add_axes((box.x1 + 0.2 / fig_w, box.y0, 0.15 / fig_w, box.height))
-        self.fig.colorbar(mappable, cax=cax, label=label, **kwargs)
+        bar = self.fig.colorbar(mappable, cax=cax, label=label, **kwargs)
+        # Decades as plain numbers (0.1, 1, 10, 100), no minor labels: cheaper than
+        # mathtext and as readable.
+        bar.ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        bar.ax.yaxis.set_minor_formatter(NullFormatter())
 
 
 def stagnation_figure(
@@ -245,11 +254,15 @@ def movement_figure(
             seen = count > 0
             if not seen.any():
                 continue
-            # This panel's scale: its 90th-percentile displacement spans 0.9 cell.
-            typical = float(np.percentile(np.hypot(u, v)[seen], 90)) or 1e-6
+            # This panel's scale: its 90th-percentile displacement spans 0.9 cell;
+            # longer ones (a few fast, rarely visited cells) are drawn at CAP_CELLS.
+            length = np.hypot(u, v)[seen]
+            typical = float(np.percentile(length, 90)) or 1e-6
+            shrink = np.minimum(1.0, CAP_CELLS * typical / 0.9 / np.maximum(length, 1e-12))
             px, py = mosaic.at(i, j, xx[seen], yy[seen])
             arrows = ax.quiver(
-                px, py, u[seen], v[seen], count[seen], cmap="viridis", norm=norm,
+                px, py, u[seen] * shrink, v[seen] * shrink, count[seen], cmap="viridis",
+                norm=norm,
                 angles="xy", pivot="mid", scale_units="xy", scale=typical / (0.9 * step),
                 units="inches", width=0.014,
             )  # fmt: skip

@@ -14,7 +14,8 @@ The folder is ``$XDG_CACHE_HOME/swarm_decision_env/numba/<digest>`` (by
 default ``~/.cache/...``). A ``NUMBA_CACHE_DIR`` set by the user wins; an
 unwritable cache root falls back to numba's own default (``__pycache__``
 beside the sources). Folders not touched for :data:`KEEP_DAYS` days are
-removed when a new one is made.
+removed when a new one is made. numba keeps one cache folder per process, so
+other numba code in a process that imports this package caches there too.
 """
 
 from __future__ import annotations
@@ -30,6 +31,11 @@ from typing import TextIO
 
 ENV_VAR = "NUMBA_CACHE_DIR"
 KEEP_DAYS = 30
+# Modules no kernel reads (command line, presentation): editing them recompiles nothing.
+NO_KERNEL_INPUTS = frozenset({
+    "cli.py", "cli_values.py", "commands.py", "jit_cache.py", "names.py", "parallel.py",
+    "rendering.py", "swarm_decision_v0.py", "video.py", "warmup.py",
+})  # fmt: skip
 # The subpackages that live outside the package folder in an editable install.
 _EXTERNAL_SUBPACKAGES = ("swarm_decision_env.baselines",)
 
@@ -52,11 +58,14 @@ def source_digest() -> str:
     """Return a SHA-256 digest (16 hex digits) of the sources kernels can depend on.
 
     The modules of the package folder and of ``baselines`` (not ``study`` or
-    ``training``, which define no kernel), the Python and numba versions.
+    ``training``, which define no kernel, nor :data:`NO_KERNEL_INPUTS`), the
+    Python and numba versions.
     """
     h = hashlib.sha256()
     for root in _source_dirs():
         for path in sorted(root.glob("*.py")):
+            if path.name in NO_KERNEL_INPUTS:
+                continue
             h.update(path.name.encode())
             h.update(path.read_bytes())
     import numba

@@ -27,7 +27,10 @@ def test_the_digest_follows_the_sources(tmp_path: Path, monkeypatch: pytest.Monk
     first = jit_cache.source_digest()
     assert jit_cache.source_digest() == first
     (tmp_path / "a.py").write_text("X = 2\n")
-    assert jit_cache.source_digest() != first
+    second = jit_cache.source_digest()
+    assert second != first
+    (tmp_path / "cli.py").write_text("# the command line: no kernel reads it\n")
+    assert jit_cache.source_digest() == second
 
 
 def test_notice_only_when_nothing_is_cached(

@@ -46,11 +46,12 @@ the step just before is warm-started with them; one that separated for 1 or
 2 steps starts its accumulation from the cached values without applying them
 (Chipmunk's "first collision" state), a quirk kept for fidelity.
 
-Two shortcuts, both exact: a robot in no contact meets only its own joints,
+Three shortcuts, all exact: a robot in no contact meets only its own joints,
 so its 10 iterations run alone and stop at an exact fixed point (the rest
-would repeat it); and robot pairs are looked for in a Verlet list (pairs
-within 2 r + ``SKIN`` when built, rebuilt on a cell grid once a robot has
-moved ``SKIN / 2``), which holds every pair that can touch.
+would repeat it); a step where no overlap is deeper than the slop skips the
+bias impulses, which stay exactly 0; and robot pairs are looked for in a
+Verlet list (pairs within 2 r + ``SKIN`` when built, rebuilt on a cell grid
+once a robot has moved ``SKIN / 2``), which holds every pair that can touch.
 
 What differs from pymunk: the order in which contacts are solved. pymunk
 solves them in the order its bounding-box tree reports pairs, which depends on
@@ -62,15 +63,16 @@ wall follow pymunk to the last bit (``tests/test_physics_fast.py``); in a
 jam the Gauss-Seidel order changes the result by rounding-sized amounts that
 contact dynamics amplify, so trajectories part while the statistics agree
 (``benchmarks/backend_fidelity.py``). A wall contact is exact while the
-robot's centre is less than half the wall's thickness past its inner face
-(Chipmunk's EPA would then find the box's far face; the solver never lets a
-robot sink that deep: 2.5 cm at 2 substeps, under 0.5 cm at 10).
+robot's centre is less than half the wall's thickness past its inner face,
+a penetration of r + 2.5 cm (Chipmunk's EPA would then find the box's far
+face); the deepest penetration measured is 2.5 cm at 2 substeps and under
+0.5 cm at 10 (``tests/test_env_physics.py``).
 
 Memory: every array is allocated at construction; a tick allocates nothing in
 the engine (only the two arrays ``positions`` and ``headings`` it publishes,
 fresh each tick as the pymunk backend's, so that a caller may keep them). A
-buffer that runs out (contacts, pair list) is doubled once and the tick
-resumes where it stopped.
+buffer that runs out (contacts, pair list) is doubled, as often as needed,
+and the tick resumes where it stopped.
 """
 
 from __future__ import annotations
@@ -292,7 +294,7 @@ def _tick(
         status, m = _collide(pos, face, length, st.pair_start, st.pair_i, robot, con_i, con_f)
         if status != _DONE:
             return status, s
-        _prestep_contacts(
+        biased = _prestep_contacts(
             pos, con_i, con_f, st.pair_i, st.pair_f, st.wall_stamp, st.wall_j, stamp, m, dt,
             bias_coef,
         )  # fmt: skip
@@ -312,7 +314,7 @@ def _tick(
                     if not _solve_joint(dyn, i, max_j, max_t):
                         break
         for _ in range(SOLVER_ITERATIONS):
-            _solve_contacts(dyn, con_i, con_f, m)
+            _solve_contacts(dyn, con_i, con_f, m, biased)
             for k in range(na):
                 _solve_joint(dyn, robot[_ACTIVE, k], max_j, max_t)
         for c in range(m):  # keep the accumulated impulses in the arbiter caches
@@ -599,8 +601,13 @@ def _prestep_contacts(
     pos: np.ndarray, con_i: np.ndarray, con_f: np.ndarray, pair_i: np.ndarray,
     pair_f: np.ndarray, wall_stamp: np.ndarray, wall_j: np.ndarray, stamp: int, m: int,
     dt: float, bias_coef: float,
-) -> None:  # fmt: skip
-    """Chipmunk's cpArbiterUpdate and cpArbiterPreStep: cached impulses, masses, bias."""
+) -> bool:  # fmt: skip
+    """Chipmunk's cpArbiterUpdate and cpArbiterPreStep: cached impulses, masses, bias.
+
+    Returns:
+        Whether any contact has a position bias (an overlap deeper than the slop).
+    """
+    biased = False
     for c in range(m):
         a = con_i[_A, c]
         b = con_i[_B, c]
@@ -641,6 +648,7 @@ def _prestep_contacts(
         dist = ((r2x - r1x) + bdx) * nx + ((r2y - r1y) + bdy) * ny
         con_f[c, _BIAS] = -bias_coef * min(0.0, dist + COLLISION_SLOP) / dt
         con_f[c, _JBIAS] = 0.0
+        biased = biased or con_f[c, _BIAS] != 0.0
         # The arbiter lives COLLISION_PERSISTENCE steps past its last touch; only
         # one that touched in the previous step is warm-started.
         if stamp - last <= COLLISION_PERSISTENCE:
@@ -650,6 +658,7 @@ def _prestep_contacts(
             con_f[c, _JN] = 0.0
             con_f[c, _JT] = 0.0
         con_i[_WARM, c] = stamp - last == 1
+    return biased
 
 
 @njit(cache=True)
@@ -686,8 +695,15 @@ def _apply_impulse(
 
 
 @njit(cache=True)
-def _solve_contacts(dyn: np.ndarray, con_i: np.ndarray, con_f: np.ndarray, m: int) -> None:
-    """One Gauss-Seidel sweep over the contacts (cpArbiterApplyImpulse)."""
+def _solve_contacts(
+    dyn: np.ndarray, con_i: np.ndarray, con_f: np.ndarray, m: int, biased: bool
+) -> None:
+    """One Gauss-Seidel sweep over the contacts (cpArbiterApplyImpulse).
+
+    ``biased``: some contact has a position bias. Without one every bias
+    impulse stays exactly 0 (as do the bias velocities, reset each step), so
+    that part of the sweep is skipped.
+    """
     for c in range(m):
         a = con_i[_A, c]
         b = con_i[_B, c]
@@ -697,29 +713,20 @@ def _solve_contacts(dyn: np.ndarray, con_i: np.ndarray, con_f: np.ndarray, m: in
         r1y = con_f[c, _R1Y]
         r2x = con_f[c, _R2X]
         r2y = con_f[c, _R2Y]
-        vb1x = dyn[_VBX, a] + -r1y * dyn[_WB, a]
-        vb1y = dyn[_VBY, a] + r1x * dyn[_WB, a]
+        if biased:
+            _solve_bias(dyn, a, b, con_f, c)
         v1x = dyn[_VX, a] + -r1y * dyn[_W, a]
         v1y = dyn[_VY, a] + r1x * dyn[_W, a]
         if b >= 0:
-            vb2x = dyn[_VBX, b] + -r2y * dyn[_WB, b]
-            vb2y = dyn[_VBY, b] + r2x * dyn[_WB, b]
             v2x = dyn[_VX, b] + -r2y * dyn[_W, b]
             v2y = dyn[_VY, b] + r2x * dyn[_W, b]
         else:
-            vb2x = 0.0
-            vb2y = 0.0
             v2x = 0.0
             v2y = 0.0
         vrx = v2x - v1x
         vry = v2y - v1y
-        vbn = (vb2x - vb1x) * nx + (vb2y - vb1y) * ny
         vrn = vrx * nx + vry * ny
         vrt = vrx * -ny + vry * nx
-        jb_old = con_f[c, _JBIAS]
-        jb = jb_old + (con_f[c, _BIAS] - vbn) * con_f[c, _NMASS]
-        jb = jb if jb > 0.0 else 0.0
-        con_f[c, _JBIAS] = jb
         jn_old = con_f[c, _JN]
         jn = jn_old + -vrn * con_f[c, _NMASS]
         jn = jn if jn > 0.0 else 0.0
@@ -730,20 +737,44 @@ def _solve_contacts(dyn: np.ndarray, con_i: np.ndarray, con_f: np.ndarray, m: in
         jt = jt if jt > -jt_max else -jt_max
         jt = jt if jt < jt_max else jt_max
         con_f[c, _JT] = jt
-        dbias = jb - jb_old
-        if dbias != 0.0:  # apply_bias_impulses (a zero one changes nothing)
-            bx = nx * dbias
-            by = ny * dbias
-            dyn[_VBX, a] = dyn[_VBX, a] + -bx * M_INV
-            dyn[_VBY, a] = dyn[_VBY, a] + -by * M_INV
-            dyn[_WB, a] += I_INV * (r1x * -by - r1y * -bx)
-            if b >= 0:
-                dyn[_VBX, b] = dyn[_VBX, b] + bx * M_INV
-                dyn[_VBY, b] = dyn[_VBY, b] + by * M_INV
-                dyn[_WB, b] += I_INV * (r2x * by - r2y * bx)
         dn = jn - jn_old
         dtan = jt - jt_old
         _apply_impulse(dyn, a, b, con_f, c, nx * dn - ny * dtan, nx * dtan + ny * dn)
+
+
+@njit(cache=True, inline="always")
+def _solve_bias(dyn: np.ndarray, a: int, b: int, con_f: np.ndarray, c: int) -> None:
+    """A contact's bias impulse (clamped >= 0) on the bias velocities, as Chipmunk."""
+    nx = con_f[c, _NX]
+    ny = con_f[c, _NY]
+    r1x = con_f[c, _R1X]
+    r1y = con_f[c, _R1Y]
+    r2x = con_f[c, _R2X]
+    r2y = con_f[c, _R2Y]
+    vb1x = dyn[_VBX, a] + -r1y * dyn[_WB, a]
+    vb1y = dyn[_VBY, a] + r1x * dyn[_WB, a]
+    if b >= 0:
+        vb2x = dyn[_VBX, b] + -r2y * dyn[_WB, b]
+        vb2y = dyn[_VBY, b] + r2x * dyn[_WB, b]
+    else:
+        vb2x = 0.0
+        vb2y = 0.0
+    vbn = (vb2x - vb1x) * nx + (vb2y - vb1y) * ny
+    jb_old = con_f[c, _JBIAS]
+    jb = jb_old + (con_f[c, _BIAS] - vbn) * con_f[c, _NMASS]
+    jb = jb if jb > 0.0 else 0.0
+    con_f[c, _JBIAS] = jb
+    dbias = jb - jb_old
+    if dbias != 0.0:  # apply_bias_impulses (a zero one changes nothing)
+        bx = nx * dbias
+        by = ny * dbias
+        dyn[_VBX, a] = dyn[_VBX, a] + -bx * M_INV
+        dyn[_VBY, a] = dyn[_VBY, a] + -by * M_INV
+        dyn[_WB, a] += I_INV * (r1x * -by - r1y * -bx)
+        if b >= 0:
+            dyn[_VBX, b] = dyn[_VBX, b] + bx * M_INV
+            dyn[_VBY, b] = dyn[_VBY, b] + by * M_INV
+            dyn[_WB, b] += I_INV * (r2x * by - r2y * bx)
 
 
 @njit(cache=True, inline="always")

@@ -2,8 +2,9 @@
 
 ``FastSwarmPhysics`` reproduces Chipmunk's step with Chipmunk's arithmetic, so
 wherever no body has two contacts at once (a lone robot, two robots in one
-contact, a robot on one wall) it follows pymunk to the last bit: the measured
-error of every scenario below is 0 (pymunk 7.4). The tolerances are
+contact, a robot on one wall, contacts lost and regained, an overlap deep
+enough for the position bias) it follows pymunk to the last bit: the
+measured error of every scenario below is 0 (pymunk 7.4). The tolerances are
 nevertheless not 0, so that a harmless change of rounding (another libm,
 another compiler's contraction) does not fail them: 1e-6 m for the lone
 robot (the issue's bound) and 1e-9 m for the contact scenarios, well below
@@ -35,7 +36,6 @@ from swarm_decision_env.physics_fast import (
     COLLISION_PERSISTENCE,
     COLLISION_SLOP,
     FastSwarmPhysics,
-    _grown,
 )
 from swarm_decision_env.world import make_physics
 
@@ -50,8 +50,9 @@ def _compare(
     """Run both backends with ``drive(tick) -> (forward, turn)``; return the worst gap.
 
     Returns:
-        The largest position difference (m) over all ticks and robots, and the
-        pymunk positions of every tick.
+        The largest difference (m) over all ticks and robots of a position or
+        of a heading (as the arc it sweeps at the robot's rim), and the pymunk
+        positions of every tick.
     """
     ref = SwarmPhysics(positions, headings, half, substeps)
     fast = FastSwarmPhysics(positions, headings, half, substeps)
@@ -137,6 +138,22 @@ def test_robot_sliding_along_a_wall_at_an_angle_matches_pymunk(substeps: int) ->
     assert worst <= CONTACT_TOLERANCE, f"{worst:.3g} m off pymunk"
 
 
+def test_deep_overlap_pushed_apart_by_the_position_bias_matches_pymunk() -> None:
+    """Two robots placed 12 cm into each other (beyond the 0.1 m collision slop), so
+    Chipmunk's position bias (1 - bias^dt) separates them through the bias velocities:
+    the slop and bias constants as pymunk's space holds them. Tolerance 1e-9 m
+    (measured: 0)."""
+    start = np.array([[0.0, 0.0], [0.02, 0.01]])
+
+    def drive(tick: int) -> tuple[np.ndarray, np.ndarray]:
+        return np.array([0.1, 0.0]), np.zeros(2)
+
+    worst, path = _compare(start, np.array([0.0, 1.0]), drive, 60)
+    gaps = [float(np.linalg.norm(p[0] - p[1])) for p in path]
+    assert gaps[0] < 2 * ROBOT_RADIUS - COLLISION_SLOP < gaps[-1]  # the bias acted
+    assert worst <= CONTACT_TOLERANCE, f"{worst:.3g} m off pymunk"
+
+
 def _retouches(touching: np.ndarray) -> int:
     """Contacts regained 2 or 3 steps after the last touch (Chipmunk's cached arbiters)."""
     last = None
@@ -176,11 +193,12 @@ def test_growing_buffers_mid_tick_changes_nothing() -> None:
     heading = rng.uniform(-math.pi, math.pi, n)
     roomy = FastSwarmPhysics(start, heading, HALF, 10)
     tight = FastSwarmPhysics(start, heading, HALF, 10)
-    st = tight._state
-    st = _grown(st, 3)._replace(scratch=np.zeros(1, np.int64))
-    st = st._replace(con_i=st.con_i[:, :1].copy(), con_f=st.con_f[:1].copy())
-    st = st._replace(pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy())
-    tight._state = st
+    st = tight._state  # buffers of 1 contact, 2 listed pairs, 1 grid candidate
+    tight._state = st._replace(
+        con_i=st.con_i[:, :1].copy(), con_f=st.con_f[:1].copy(),
+        pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy(),
+        scratch=np.zeros(1, np.int64),
+    )  # fmt: skip
     for tick in range(30):
         forward = np.full(n, 0.5)
         turn = np.full(n, math.sin(tick))

@@ -328,7 +328,8 @@ class EnvConfig:
     @property
     def active_quirks(self) -> frozenset[str]:
         """The quirks in force: the profile's set, or the explicit ``quirks``."""
-        return resolve_quirks(self.profile, self.quirks)
+        # After validation ``quirks`` is a sorted tuple of names or None.
+        return resolve_quirks(self.profile, None if self.quirks is None else tuple(self.quirks))
 
     @property
     def ticks_per_second(self) -> int:

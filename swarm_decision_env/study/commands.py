@@ -85,7 +85,7 @@ def _plot(args: argparse.Namespace) -> int:
     from swarm_decision_env.study.results import ResultsError
 
     try:
-        paths = plot(args.results, workers=args.workers)
+        paths = plot(args.results, formats=tuple(args.formats), workers=args.workers)
     except ResultsError as exc:
         print(f"swarm-decision plot: error: {exc}", file=sys.stderr)
         return 2
@@ -132,6 +132,8 @@ def register(subparsers: Any) -> None:
     p = add_command(subparsers, "plot", help="draw the study's figures from a results folder")
     p.add_argument("results", help="results folder written by `sweep`")
     p.add_argument("--workers", type=int, default=2, help="processes drawing the map figures")
+    p.add_argument("--formats", nargs="+", default=["png", "pdf"], choices=("png", "pdf", "svg"),
+                   help="file formats to write")  # fmt: skip
     p.set_defaults(func=_plot)
 
     p = add_command(

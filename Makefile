@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 RUN_EXTRAS := render
 TEST_EXTRAS := render,train,study,distributed,dev,docs
 # Extra pip arguments for torch, e.g. PyTorch's CPU-only index on a machine without a GPU
-# (see README.md): make test TORCH_PIP_ARGS="--index-url https://download.pytorch.org/whl/cpu"
+# (see README.md): make test TORCH_PIP_ARGS="--index-url $TORCH_CPU_INDEX"
 TORCH_PIP_ARGS ?=
 PYTEST_WORKERS ?= 2
 

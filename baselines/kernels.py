@@ -201,6 +201,23 @@ def _sample(obs: np.ndarray, i: int, off: np.ndarray, imem: np.ndarray, mem: np.
 
 
 @njit(cache=True, inline="always")
+def _sampling_tick(
+    obs: np.ndarray, i: int, off: np.ndarray, par: np.ndarray, mem: np.ndarray,
+    imem: np.ndarray, out: np.ndarray, avoid_now: np.ndarray,
+) -> bool:  # fmt: skip
+    # An explorer's tick in its zone: explore and take one sample. True when the
+    # S_T-th sample is in: the batch mean is then in S_BELIEF and the batch cleared.
+    _explore(obs, i, off, par, mem, imem, out, avoid_now)
+    _sample(obs, i, off, imem, mem)
+    if imem[i, I_COUNT] < int(par[P_SAMPLES]):
+        return False
+    mem[i, S_BELIEF] = mem[i, S_TOTAL] / imem[i, I_COUNT]
+    imem[i, I_COUNT] = 0
+    mem[i, S_TOTAL] = 0.0
+    return True
+
+
+@njit(cache=True, inline="always")
 def _clear_row(
     out: np.ndarray, bc: np.ndarray, put: np.ndarray, get: np.ndarray, i: int
 ) -> None:  # fmt: skip
@@ -272,7 +289,6 @@ def travel_cycle_step(
     """
     n = obs.shape[0]
     honey_bee = int(par[P_MODE]) == MODE_HONEY_BEE
-    samples = int(par[P_SAMPLES])
     wait_fixed = int(par[P_WAIT_FIXED])
     update_tick = int(par[P_UPDATE_TICK])
     value0 = A_VALUE
@@ -289,13 +305,8 @@ def travel_cycle_step(
                 imem[i, I_STATE] = SAMPLE
         elif state == SAMPLE:
             if here == z:
-                _explore(obs, i, off, par, mem, imem, out, avoid_now)
-                _sample(obs, i, off, imem, mem)
-                if imem[i, I_COUNT] >= samples:
-                    mem[i, S_BELIEF] = mem[i, S_TOTAL] / imem[i, I_COUNT]
+                if _sampling_tick(obs, i, off, par, mem, imem, out, avoid_now):
                     imem[i, I_TAG] = z
-                    imem[i, I_COUNT] = 0
-                    mem[i, S_TOTAL] = 0.0
                     imem[i, I_STATE] = RETURN
             else:
                 imem[i, I_STATE] = GO_TO_ZONE
@@ -379,7 +390,6 @@ def division_of_labor_step(
     the nest, reading nothing until it hears none.
     """
     n = obs.shape[0]
-    samples = int(par[P_SAMPLES])
     read_every = int(par[P_READ_EVERY])
     first_put_zero = par[P_FIRST_PUT_ZERO] > 0.0
     tie_reset = par[P_TIE_RESET] > 0.0
@@ -401,13 +411,8 @@ def division_of_labor_step(
                     imem[i, I_STATE] = SAMPLE
         elif state == SAMPLE:
             if here == z:
-                _explore(obs, i, off, par, mem, imem, out, avoid_now)
-                _sample(obs, i, off, imem, mem)
-                if imem[i, I_COUNT] >= samples:
-                    belief = mem[i, S_TOTAL] / imem[i, I_COUNT]
-                    mem[i, S_BELIEF] = belief
-                    imem[i, I_COUNT] = 0
-                    mem[i, S_TOTAL] = 0.0
+                if _sampling_tick(obs, i, off, par, mem, imem, out, avoid_now):
+                    belief = mem[i, S_BELIEF]
                     key = KEY_A if z == ZONE_A else KEY_B
                     other = KEY_B if key == KEY_A else KEY_A
                     if not (first_put_zero and not _known(obs, i, off, key)):

@@ -39,15 +39,19 @@ def quirk_params(name: str, quirks: Iterable[str]) -> dict[str, bool]:
     Raises:
         ValueError: If no policy has that name.
     """
-    factory = _factory(name)
     try:
-        accepted = inspect.signature(factory).parameters
+        accepted = inspect.signature(factory(name)).parameters
     except (TypeError, ValueError):
         return {}
     return {q: True for q in sorted(set(quirks) & POLICY_QUIRKS) if q in accepted}
 
 
-def _factory(name: str) -> Callable[..., SwarmPolicy]:
+def factory(name: str) -> Callable[..., SwarmPolicy]:
+    """Return the factory registered as ``name`` (a class or a function).
+
+    Raises:
+        ValueError: If no policy has that name.
+    """
     try:
         return _REGISTRY[name]
     except KeyError:
@@ -60,7 +64,7 @@ def make(name: str, **params: Any) -> SwarmPolicy:
     Raises:
         ValueError: If no policy has that name.
     """
-    return _factory(name)(**params)
+    return factory(name)(**params)
 
 
 def _make_learned(

@@ -122,7 +122,6 @@ class Radio:
         """Start with empty queues."""
         self.packet_bytes = packet_bytes
         self.packet_loss = packet_loss
-        self.handler = handler
         self._deliver = delivery_kernel(handler)
         self.bc_pending = np.zeros(n, np.bool_)
         self.bc_tag = np.zeros(n, np.int8)

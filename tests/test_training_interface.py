@@ -239,3 +239,18 @@ def test_baselines_import_does_not_import_torch():
         "assert 'learned' in b.names(); assert 'torch' not in sys.modules, 'torch imported'"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_wrapper_spaces_are_one_object_per_agent_and_do_not_keep_the_wrapper_alive() -> None:
+    import gc
+    import weakref
+
+    env = LearnableSwarmEnv(n_robots=3, max_cycles=10)
+    agent = env.possible_agents[0]
+    assert env.observation_space(agent) is env.observation_space(agent)
+    assert env.action_space(agent) is env.action_space(agent)
+    assert env.observation_space(agent) is not env.observation_space(env.possible_agents[1])
+    ref = weakref.ref(env)
+    del env
+    gc.collect()
+    assert ref() is None

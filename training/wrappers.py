@@ -29,7 +29,6 @@ centralised critic.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -155,15 +154,21 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         """The wrapped env of the current episode."""
         return self.env
 
-    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
+    # One space object per agent, as PettingZoo asks, cached on the instance:
+    # functools.cache on a method would keep every wrapper (and its env) alive.
     def observation_space(self, agent: str) -> spaces.Box:
         """Return the feature space of ``agent``."""
-        return self.features_layout.space()
+        cache: dict[str, spaces.Box] = self.__dict__.setdefault("_observation_spaces", {})
+        if agent not in cache:
+            cache[agent] = self.features_layout.space()
+        return cache[agent]
 
-    @functools.cache  # noqa: B019 - one space object per agent, as PettingZoo asks
     def action_space(self, agent: str) -> spaces.Space:
         """Return the mode's action space of ``agent``."""
-        return action_space(self.mode)
+        cache: dict[str, spaces.Space] = self.__dict__.setdefault("_action_spaces", {})
+        if agent not in cache:
+            cache[agent] = action_space(self.mode)
+        return cache[agent]
 
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None

@@ -375,7 +375,7 @@ def _check_params(pol: PolicyEntry) -> None:
 
     from swarm_decision_env.baselines import registry
 
-    factory = registry._REGISTRY.get(pol.name)
+    factory = registry.factory(pol.name) if pol.name in registry.names() else None
     if factory is None:
         return
     try:

@@ -21,11 +21,13 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from swarm_decision_env.config import TICKS_PER_SECOND
+
 HB, STIG, DOL = "honey_bee", "stigmergy", "division_of_labor"
 HOLDS, FAILS, NO_DATA = "holds", "does not hold", "not enough data"
 # (N, R) where every Honey Bee run of the paper failed to converge (Fig. 3 caption).
 PAPER_FAILED = {(120, 0.4), (150, 0.4), (150, 0.8)}
-PAPER_LIMIT_TICKS = 60_000  # the study's 6000 s timeout
+PAPER_LIMIT_TICKS = 6000 * TICKS_PER_SECOND  # the study's 6000 s timeout
 
 
 @dataclass
@@ -50,7 +52,7 @@ class Verdict:
 def prepare(df: pd.DataFrame) -> pd.DataFrame:
     """Add ``time_s``: convergence time, or the time limit if not converged."""
     out = df.copy()
-    limit = out["max_cycles"].astype(float) / 10.0
+    limit = out["max_cycles"].astype(float) / TICKS_PER_SECOND
     out["time_s"] = np.where(out["converged"].astype(bool),
                              out["convergence_time_s"].astype(float), limit)
     return out

@@ -9,8 +9,9 @@ and the primitives' memory update every tick in between.
 
 - column 0, motion: 0 diffuse, 1 phototaxis, 2 antiphototaxis (the study's
   behaviour primitives, collision avoidance applied underneath, goals
-  limited to 89 deg off straight ahead by ``limit_turn`` as the scripted
-  strategies drive);
+  limited to 89 deg off straight ahead by ``limit_turn``, as the scripted
+  strategies drove before the turning logic followed the current Buzz
+  controller; the shipped models learned with it, so the modes keep it);
 - column 1, opinion: 0 undecided, 1 A, 2 B;
 - column 2, broadcast: 0 none, 1 tag A, 2 tag B, carrying the robot's own
   running sample mean of that zone, every tick of the decision;
@@ -47,7 +48,7 @@ PRIMITIVE_NVEC = (3, 3, 3, 3, 2)
 GOAL_SIZE = 12
 STIG_GAIN = 0.9  # x <- x + 0.9 (belief - x), the study's aggregate update
 KEY_A, KEY_B = 0, 1
-MAX_GOAL_ANGLE = math.radians(89.0)  # limit_turn, as the scripted strategies drive
+MAX_GOAL_ANGLE = math.radians(89.0)  # limit_turn: what the shipped models learned with
 
 
 def action_space(mode: str) -> spaces.Space:

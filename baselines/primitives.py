@@ -239,12 +239,12 @@ def beacon_zone(layout: ObservationLayout, obs: np.ndarray) -> np.ndarray:
 def limit_turn(goal: np.ndarray, max_angle: float) -> np.ndarray:
     """Rotate goal vectors whose angle off straight ahead exceeds ``max_angle`` onto it.
 
-    The env drives goals as ARGoS ``goto`` does: above 90 deg a hard turn spins
-    the robot at full wheel speed, which at 0.5 m/s and 0.1 s ticks is 54 deg
-    per tick, more than the +-10 deg window that ends a hard turn; a goal that
-    stays put in the world (the light, an obstacle) then makes the robot spin
-    back and forth forever. Keeping goals within ``max_angle`` < 90 deg turns
-    with the soft turn instead, which closes in on the goal.
+    With ``max_angle`` < 90 deg the env never hard-turns: the robot turns
+    with the soft turn instead of spinning in place. The scripted strategies
+    no longer use it (they drive the raw goals, as the study's scripts); the
+    learned policies' motion modes do (their shipped models were trained with
+    it, under the older two-state turning, where a hard turn overshot a goal
+    that stays put and could oscillate forever).
 
     Args:
         goal: Goal vectors in the robot frame, shape (N, 2).

@@ -1,0 +1,102 @@
+"""Default episodes stay bit-identical: stored digests of whole episodes.
+
+Each case runs a fixed episode and reduces every tick (observations, rewards,
+flags, infos, the episode summary) to one SHA-256 digest, compared with the
+digest stored in ``tests/data/episode_digests.json``. The digests were taken
+before the structure work (constants module, task layer, scenarios), so a
+refactor that changes any default result by one bit fails here. A deliberate
+change of the dynamics regenerates them with
+``python tests/test_episode_digest.py --write`` and says why in its commit.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from swarm_decision_env import swarm_decision_v0
+from swarm_decision_env.baselines import run_episode
+from swarm_decision_env.env import BatchStep
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_env_determinism import _canon, random_actions  # noqa: E402
+
+DIGEST_FILE = Path(__file__).parent / "data" / "episode_digests.json"
+
+# name -> (policy or "random", seed, env keywords, tick limit for "random")
+CASES: dict[str, tuple[str, int, dict[str, Any]]] = {
+    "random_n20_dict_api": ("random", 3, {"n_robots": 20, "packet_loss": 0.1}),
+    "honey_bee_n12": ("honey_bee", 1, {"n_robots": 12, "comm_range": 0.8, "max_cycles": 1500}),
+    "stigmergy_n12": ("stigmergy", 2, {"n_robots": 12, "comm_range": 0.4, "max_cycles": 1500}),
+    "division_of_labor_n24": (
+        "division_of_labor", 3, {"n_robots": 24, "comm_range": 1.2, "max_cycles": 1500},
+    ),
+    "division_of_labor_study_profile": (
+        "division_of_labor", 4, {"n_robots": 12, "profile": "study", "max_cycles": 1500},
+    ),
+    "stigmergy_fast_physics": (
+        "stigmergy", 5, {"n_robots": 20, "physics": "fast", "max_cycles": 1500},
+    ),
+}  # fmt: skip
+RANDOM_TICKS = 300
+
+
+def _random_digest(seed: int, kwargs: dict[str, Any]) -> str:
+    env = swarm_decision_v0.parallel_env(**kwargs)
+    h = hashlib.sha256()
+    _canon(list(env.reset(seed=seed)), h)
+    rng = np.random.default_rng(1000)
+    for _ in range(RANDOM_TICKS):
+        _canon(list(env.step(random_actions(rng, env.agents, env.config.stigmergy_keys))), h)
+    _canon(env.state(), h)
+    return h.hexdigest()
+
+
+def _policy_digest(policy: str, seed: int, kwargs: dict[str, Any]) -> str:
+    h = hashlib.sha256()
+
+    def record(step: BatchStep) -> None:
+        _canon(
+            [step.observations, step.rewards, step.terminated, step.truncated, step.avoiding,
+             step.contact, step.conflicts, step.opinion, step.zone, step.position,
+             step.heading, step.episode],
+            h,
+        )  # fmt: skip
+
+    result = run_episode(policy, seed=seed, on_step=record, **kwargs)
+    _canon({k: v for k, v in result.as_dict().items() if k != "wall_time_s"}, h)
+    return h.hexdigest()
+
+
+def episode_digest(name: str) -> str:
+    """Return the digest of case ``name`` of :data:`CASES`."""
+    policy, seed, kwargs = CASES[name]
+    if policy == "random":
+        return _random_digest(seed, kwargs)
+    return _policy_digest(policy, seed, kwargs)
+
+
+def _stored() -> dict[str, str]:
+    return dict(json.loads(DIGEST_FILE.read_text()))
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_episode_is_bit_identical_to_the_stored_digest(name: str) -> None:
+    stored = _stored()
+    assert name in stored, f"no stored digest for {name}: run this file with --write"
+    assert episode_digest(name) == stored[name], (
+        f"episode {name} differs from the digest stored before the structure work"
+    )
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--write"]:
+        raise SystemExit("usage: python tests/test_episode_digest.py --write")
+    DIGEST_FILE.write_text(json.dumps({n: episode_digest(n) for n in sorted(CASES)}, indent=1) + "\n")
+    print(DIGEST_FILE.read_text())

@@ -98,5 +98,6 @@ def test_episode_is_bit_identical_to_the_stored_digest(name: str) -> None:
 if __name__ == "__main__":
     if sys.argv[1:] != ["--write"]:
         raise SystemExit("usage: python tests/test_episode_digest.py --write")
-    DIGEST_FILE.write_text(json.dumps({n: episode_digest(n) for n in sorted(CASES)}, indent=1) + "\n")
+    digests = {n: episode_digest(n) for n in sorted(CASES)}
+    DIGEST_FILE.write_text(json.dumps(digests, indent=1) + "\n")
     print(DIGEST_FILE.read_text())

@@ -35,6 +35,8 @@ class EpisodeResult:
         ticks: Ticks simulated.
         wall_time_s: Wall-clock seconds of the episode.
         env_kwargs: Every env keyword of the episode, defaults resolved.
+        scenario: The scenario's measures (``episode["scenario"]``, see
+            :class:`swarm_decision_env.scenarios.ScenarioTask`), None without one.
     """
 
     policy: str
@@ -49,6 +51,7 @@ class EpisodeResult:
     ticks: int
     wall_time_s: float
     env_kwargs: dict[str, Any]
+    scenario: dict[str, Any] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """Return the result as a flat dict."""
@@ -120,4 +123,5 @@ def run_episode(
         ticks=ep["ticks"],
         wall_time_s=wall,
         env_kwargs=env.config.as_kwargs(),
+        scenario=ep.get("scenario"),
     )

@@ -128,6 +128,15 @@ class Floor:
         white = rng.random((n, n)) < rho
         self._tiles = np.where(zone[:, None] == ZONE_NEST, GREY, white.astype(np.float64))
 
+    def set_fill_ratios(self, rho_a: float, rho_b: float, rng: np.random.Generator) -> None:
+        """Change the zones' fill ratios mid-episode (a scenario's site change).
+
+        The Bernoulli floor draws with the new ratios from the next reading;
+        the tile floor redraws its whole grid with them.
+        """
+        self._rho = np.array([GREY, rho_a, rho_b])
+        self.reset(rng)
+
     @property
     def tiles(self) -> np.ndarray | None:
         """The tile grid, indexed [row (y), column (x)]; None for the Bernoulli floor."""

@@ -183,6 +183,21 @@ class EnvConfig:
             :data:`swarm_decision_env.quirks.QUIRKS`, or one string joining them
             with "+", e.g. ``"light_index+first_put_zero"``; ``""`` is none)
             replacing the profile's set; None (default) takes the profile's.
+        site_changes: Changes of the sites' fill ratios during the episode:
+            ``((time_s, rho_a, rho_b), ...)`` or ``"300:0.1:0.9+600:0.9:0.1"``;
+            stored as that canonical string, ``""`` (default) for none. See
+            :mod:`swarm_decision_env.scenario_config` and docs/scenarios.md.
+        failures: Robots that fail: ``((kind, amount, time_s), ...)`` or
+            ``"crash:0.1@300+mute:3@0"``, kind ``"crash"``, ``"mute"`` or
+            ``"motor"``, amount a count (int) or a share (float in (0, 1]);
+            stored as the canonical string, ``""`` (default) for none.
+        stubborn_share: Share of robots that always vote, broadcast and put
+            ``stubborn_opinion`` whatever their policy says, in [0, 1).
+        stubborn_opinion: What the stubborn robots back: ``"worse"`` (default;
+            the worse site at the start of the episode), ``"better"``, ``"A"``
+            or ``"B"``.
+        stubborn_put_period: Ticks between two stigmergy puts of a stubborn
+            robot (its zone's key 1.0, the other keys 0.0), in [1, 10**6].
     """
 
     n_robots: int = 20
@@ -213,6 +228,11 @@ class EnvConfig:
     render_radio_links: bool = False
     profile: str = "default"
     quirks: tuple[str, ...] | str | None = None
+    site_changes: tuple[tuple[float, float, float], ...] | str = ""
+    failures: tuple[tuple[str, int | float, float], ...] | str = ""
+    stubborn_share: float = 0.0
+    stubborn_opinion: str = "worse"
+    stubborn_put_period: int = 50
 
     def __post_init__(self) -> None:
         """Validate every field; raise TypeError or ValueError naming it."""
@@ -293,6 +313,7 @@ class EnvConfig:
                 "quirks: 'keep_local_on_equal' changes a built-in conflict handler's ties; "
                 f"it cannot apply to the custom conflict_handler={self.conflict_handler!r}"
             )
+        self._check_scenario()
         from swarm_decision_env.placement import nest_capacity
 
         capacity = nest_capacity(self.arena_size)
@@ -302,6 +323,22 @@ class EnvConfig:
                 f"the most that the nest of a {self.arena_size} m arena holds without "
                 "overlap (raise arena_size for more)"
             )
+
+    def _check_scenario(self) -> None:
+        from swarm_decision_env import scenario_config as sc
+
+        tps = TICKS_PER_SECOND
+        changes = sc.canonical_site_changes(self.site_changes, self.max_cycles, tps)
+        object.__setattr__(self, "site_changes", changes)
+        failures = sc.canonical_failures(self.failures, self.max_cycles, tps)
+        object.__setattr__(self, "failures", failures)
+        _check_float("stubborn_share", self.stubborn_share, 0.0, 1.0, high_open=True)
+        _check_choice("stubborn_opinion", self.stubborn_opinion, sc.STUBBORN_OPINIONS)
+        _check_int("stubborn_put_period", self.stubborn_put_period, 1, sc.MAX_PUT_PERIOD)
+        sc.check_scenario(
+            self.n_robots, self.rho_a, self.rho_b, failures, self.stubborn_share,
+            self.stubborn_opinion, tps,
+        )  # fmt: skip
 
     @classmethod
     def from_kwargs(cls, **kwargs: Any) -> EnvConfig:

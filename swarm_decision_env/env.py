@@ -10,12 +10,13 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
-from swarm_decision_env.actions import OPINION_UNDECIDED, SwarmAction, action_space
+from swarm_decision_env.actions import SwarmAction, action_space
 from swarm_decision_env.arena import ZONE_NAMES
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.metrics import MetricsTracker, avoiding
 from swarm_decision_env.observation import ObservationLayout, fill_observations
 from swarm_decision_env.state import StateLayout
+from swarm_decision_env.task import DecisionTask
 from swarm_decision_env.world import World
 
 _OPINION_NAMES: tuple[str | None, ...] = (None, "A", "B")
@@ -152,11 +153,25 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         "name": "swarm_decision_v0",
     }
 
-    def __init__(self, **kwargs: Any) -> None:
-        """Build the env; see :class:`EnvConfig` for every keyword."""
-        EzPickle.__init__(self, **kwargs)
+    def __init__(self, task: type[DecisionTask] | None = None, **kwargs: Any) -> None:
+        """Build the env; see :class:`EnvConfig` for every keyword.
+
+        Args:
+            task: The decision task's class (a :class:`DecisionTask`
+                subclass, built with the config); None picks the study's task,
+                or the scenario task when a scenario keyword is set
+                (:func:`swarm_decision_env.scenarios.task_for`).
+            **kwargs: The env keywords of :class:`EnvConfig`.
+        """
+        EzPickle.__init__(self, task=task, **kwargs)
         self.config = EnvConfig.from_kwargs(**kwargs)
         cfg = self.config
+        from swarm_decision_env.scenarios import task_for
+
+        task_class = task_for(cfg) if task is None else task
+        if not (isinstance(task_class, type) and issubclass(task_class, DecisionTask)):
+            raise TypeError(f"task must be a DecisionTask subclass, got {task_class!r}")
+        self.task: DecisionTask = task_class(cfg)
         self.render_mode = cfg.render_mode
         self.possible_agents = [f"robot_{i}" for i in range(cfg.n_robots)]
         self._agent_names = frozenset(self.possible_agents)
@@ -177,7 +192,6 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         self.state_space = self.state_layout.space()
         self._np_random, _ = seeding.np_random(None)
         self.world: World | None = None
-        self.tracker: MetricsTracker | None = None
         self._renderer: Any = None
         self._last: BatchStep | None = None
         self._displacement = np.zeros((cfg.n_robots, 2))
@@ -223,16 +237,29 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         batch = self.reset_batch(seed=seed, options=options)
         return self._obs_dict(batch), self._info_dicts(batch)
 
+    @property
+    def tracker(self) -> MetricsTracker | None:
+        """The episode's metrics so far (the task's tracker); None before ``reset()``."""
+        return self.task.tracker if self.world is not None else None
+
     def reset_batch(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> BatchStep:
-        """Start an episode and return the first observations as arrays."""
+        """Start an episode and return the first observations as arrays.
+
+        Args:
+            seed: Seeds the env's generator (placement, floor, packet loss).
+            options: ``{"positions": (N, 2), "headings": (N,)}`` starts the
+                robots at these poses instead of a random placement (headings
+                default to 0); see :func:`swarm_decision_env.placement.start_poses`.
+        """
         if seed is not None:
             self._np_random, _ = seeding.np_random(seed)
-        self.world = World(self.config, self._np_random)
-        self.tracker = MetricsTracker(
-            self.config.n_robots, self.world.better_zone(), self.config.ticks_per_second
-        )
+        from swarm_decision_env.placement import start_poses
+
+        poses = start_poses(self.config, options)
+        self.world = World(self.config, self._np_random, poses)
+        self.task.reset(self.world, self._np_random)
         self.agents = list(self.possible_agents)
         n = self.config.n_robots
         self._displacement = np.zeros((n, 2))
@@ -286,7 +313,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             The tick's outcome as arrays.
         """
         self._check_live()
-        assert self.world is not None and self.tracker is not None
+        assert self.world is not None
         if not isinstance(action, SwarmAction):
             raise TypeError(
                 f"step_batch() takes a SwarmAction, got {type(action).__name__}: use step() "
@@ -294,40 +321,29 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             )
         cfg = self.config
         action = action.validated(self.possible_agents, cfg.stigmergy_keys)
-        conflicts_before = int(self.world.replicas.conflicts.sum())
-        position_before = self.world.positions.copy()
-        heading_before = self.world.headings.copy()
-        readings = self.world.step(action)
-        self._displacement = self.world.positions - position_before
-        self._heading_change = self.world.headings - heading_before
+        world = self.world
+        action = self.task.begin_tick(world, action)
+        conflicts_before = int(world.replicas.conflicts.sum())
+        position_before = world.positions.copy()
+        heading_before = world.headings.copy()
+        readings = world.step(action)
+        self._displacement = world.positions - position_before
+        self._heading_change = world.headings - heading_before
         avoid = avoiding(readings.proximity)
-        consensus = self.tracker.update(avoid, self.world.radio.outbox.bytes, action.opinion)
-        n = cfg.n_robots
-        reward = (
-            cfg.reward_time
-            + cfg.reward_avoidance * float(avoid.sum()) / n
-            + cfg.reward_conflict
-            * (int(self.world.replicas.conflicts.sum()) - conflicts_before)
-            / n
-            + cfg.reward_radio_byte * float(self.world.radio.outbox.bytes.sum()) / n
-        )
-        terminated = consensus != OPINION_UNDECIDED
-        correct = self.tracker.correct()
-        if terminated and correct is not None:  # None: rho_a == rho_b, no zone is better
-            reward += cfg.reward_correct if correct else cfg.reward_wrong
-        truncated = not terminated and self.tracker.ticks >= cfg.max_cycles
-        episode = None
-        if terminated or truncated:
-            episode = self.tracker.summary(self.world.replicas.conflicts).as_dict()
+        verdict = self.task.end_tick(world, action, avoid, conflicts_before)
+        if verdict.episode is not None:
             self.agents = []
-        batch = self._batch(action.opinion, reward, terminated, truncated, avoid, episode)
+        batch = self._batch(
+            action.opinion, verdict.reward, verdict.terminated, verdict.truncated, avoid,
+            verdict.episode,
+        )  # fmt: skip
         self._last = batch
         if self.render_mode == "human":
             self.render()
         return batch
 
     def _check_live(self) -> None:
-        if self.world is None or self.tracker is None:
+        if self.world is None:
             raise RuntimeError("call reset() before step()")
         if not self.agents:
             raise RuntimeError("the episode has ended: call reset() to start a new one")
@@ -396,6 +412,12 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
                 strict=True,
             )
         }
+        roles = self.task.roles()
+        if roles is not None:
+            extra = self.task.info() or {}
+            for info, role in zip(infos.values(), roles, strict=True):
+                info["role"] = role
+                info.update(extra)
         if batch.episode is not None:
             for info in infos.values():
                 info["episode"] = dict(batch.episode)
@@ -423,7 +445,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             zone=last.zone,
             known=world.replicas.known,
             value=world.replicas.value,
-            rho=(cfg.rho_a, cfg.rho_b),
+            rho=self.task.fill_ratios(),
             time_fraction=tracker.ticks / cfg.max_cycles,
         )
 
@@ -439,7 +461,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             self._renderer = Renderer(self.config, self.render_mode)
         last = self._last
         opinions = last.opinion if last is not None else np.zeros(self.config.n_robots, np.int8)
-        return self._renderer.draw(self.world, opinions)
+        return self._renderer.draw(self.world, opinions, self.task.roles())
 
     def close(self) -> None:
         """Close the render window, if any."""

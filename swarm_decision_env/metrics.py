@@ -6,7 +6,8 @@
   shorter than 0.10 and within +-7.5 deg of straight ahead, and is avoiding
   otherwise. Collision-avoidance time per robot = avoiding ticks / (N * 10) s.
 - ``conflicts``: stigmergy conflicts counted by the receiving robot.
-- Convergence: the first tick at which every robot declares the same zone.
+- Convergence: the first tick at which every robot declares the same zone
+  (every voter, when a scenario takes some robots out of the count).
 """
 
 from __future__ import annotations
@@ -113,13 +114,12 @@ class MetricsTracker:
         self.ticks = 0
         self.consensus = OPINION_UNDECIDED
 
-    def update(self, avoiding_now: np.ndarray, bytes_now: np.ndarray, opinions: np.ndarray) -> int:
-        """Record one tick; return the consensus reached this tick (or undecided)."""
+    def update(self, avoiding_now: np.ndarray, bytes_now: np.ndarray, consensus: int) -> None:
+        """Record one tick and the consensus of its opinions (see :func:`consensus_of`)."""
         self.ticks += 1
         self.avoid_ticks += avoiding_now
         self.bytes_sent += bytes_now
-        self.consensus = consensus_of(opinions)
-        return self.consensus
+        self.consensus = consensus
 
     def correct(self) -> bool | None:
         """Whether the current consensus is the better zone.

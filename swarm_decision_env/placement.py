@@ -6,16 +6,19 @@ uniformly or from a normal distribution around the nest centre truncated to
 that box, each heading uniform. Overlapping draws are rejected; when random
 sequential rejection stalls near the jamming density the remaining robots
 take random free sites of a hexagonal lattice, so every N up to
-:func:`nest_capacity` can be placed.
+:func:`nest_capacity` can be placed. :func:`start_poses` reads given start
+poses from ``reset(options=...)`` instead.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.config import ROBOT_RADIUS
+from swarm_decision_env.config import ROBOT_RADIUS, EnvConfig
 
 MARGIN = 0.1  # distance between the placement box and the zone edges / walls
 GAP = 0.002  # minimum free distance between two robots at placement
@@ -101,3 +104,63 @@ def place_robots(
         placed = _lattice(arena_size)[rng.permutation(nest_capacity(arena_size))[:n]]
     headings = rng.uniform(-math.pi, math.pi, size=n)
     return placed, headings
+
+
+START_OPTIONS = ("positions", "headings")
+"""The keys of ``reset(options=...)`` that :func:`start_poses` reads."""
+
+
+def start_poses(
+    config: EnvConfig, options: Mapping[str, Any] | None
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Read given start poses from the options of ``reset()``.
+
+    Args:
+        config: The env config (``n_robots``, ``arena_size``).
+        options: None, or a mapping with ``"positions"`` (N, 2) in metres,
+            every centre strictly inside the walls, and optionally
+            ``"headings"`` (N,) in radians (default 0: facing +x, towards
+            zone A). Other keys are left to wrappers and ignored here, as
+            Gymnasium's ``options`` are free-form.
+
+    Returns:
+        ``(positions, headings)`` as float64 copies, or None when no positions
+        are given (the world then draws a random placement).
+
+    Raises:
+        ValueError: A wrong shape, a value that is not finite
+            or a centre outside the walls, naming the option and the range.
+    """
+    if options is None:
+        return None
+    if not isinstance(options, Mapping):
+        raise ValueError(f"options must be a dict, got {type(options).__name__}")
+    if options.get("positions") is None:
+        if options.get("headings") is not None:
+            raise ValueError("options['headings'] needs options['positions'] as well")
+        return None
+    n = config.n_robots
+    half = config.arena_size / 2.0
+    positions = _float_array(options["positions"], "positions", (n, 2))
+    outside = np.flatnonzero(np.any(np.abs(positions) >= half, axis=1))
+    if outside.size:
+        i = int(outside[0])
+        raise ValueError(
+            f"options['positions'][{i}] = {positions[i].tolist()} is outside the arena: "
+            f"each coordinate must lie in (-{half:g}, {half:g}) m"
+        )
+    raw_headings = options.get("headings")
+    headings = np.zeros(n) if raw_headings is None else _float_array(raw_headings, "headings", (n,))
+    return positions, headings
+
+
+def _float_array(value: Any, name: str, shape: tuple[int, ...]) -> np.ndarray:
+    try:
+        array = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"options[{name!r}] must be numbers of shape {shape}: {err}") from None
+    if array.shape != shape:
+        raise ValueError(f"options[{name!r}] has shape {array.shape}: it must be {shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"options[{name!r}] must be finite numbers")
+    return array

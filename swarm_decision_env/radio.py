@@ -14,7 +14,10 @@ headers) 31 B, so a packet carries one broadcast or two stigmergy messages.
 
 A receiver hears a packet when it is within the sender's range (no
 occlusion); with ``packet_loss`` > 0 each (sender, receiver) packet is lost
-independently. Receivers process packets in increasing sender id.
+independently. Receivers process packets in increasing sender id. A
+scenario can silence robots (their packets reach nobody and count no bytes)
+and deafen robots (they hear nothing): :meth:`Radio.exchange`'s ``silent``
+and ``deaf`` masks.
 """
 
 from __future__ import annotations
@@ -142,15 +145,20 @@ class Radio:
 
     def exchange(
         self, indptr: np.ndarray, indices: np.ndarray, replicas: Replicas,
-        rng: np.random.Generator,
+        rng: np.random.Generator, silent: np.ndarray | None = None,
+        deaf: np.ndarray | None = None,
     ) -> None:  # fmt: skip
         """Send one packet per robot and deliver it to the robots in range.
 
         Args:
-            indptr: CSR row pointers of the robots within radio range.
+            indptr: CSR row pointers of the robots within radio range (row:
+                receiver, entries: the senders it can hear).
             indices: CSR neighbour ids.
             replicas: The stigmergy replicas (updated in place).
             rng: The env's generator (packet loss).
+            silent: Robots that transmit nothing this tick (shape (N,) bool):
+                their packet is emptied, its messages dropped, no bytes sent.
+            deaf: Robots that receive nothing this tick (shape (N,) bool).
         """
         o = self.outbox
         q = replicas
@@ -164,6 +172,14 @@ class Radio:
             lost = np.asarray(rng.random(indices.shape[0]) < self.packet_loss)
         else:
             lost = np.zeros(indices.shape[0], np.bool_)
+        if silent is not None and silent.any():
+            o.bc_tag[silent] = TAG_NONE
+            o.st_type[silent] = MSG_NONE
+            o.bytes[silent] = 0
+            lost |= silent[indices]
+        if deaf is not None and deaf.any():
+            receiver = np.repeat(np.arange(indptr.shape[0] - 1), np.diff(indptr))
+            lost |= deaf[receiver]
         self.links = (indptr, indices)
         _hear_broadcasts(indptr, indices, lost, o.bc_tag, o.bc_value, self.heard)
         self._deliver(

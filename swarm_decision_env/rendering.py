@@ -5,6 +5,9 @@ The image is drawn with numpy alone (``rgb_array`` needs no extra); the
 Colours: zone A pale blue, zone B pale red (with the tile pattern for the tile
 floor), nest grey, the light yellow, beacons as discs behind the walls,
 robots blue (opinion A), red (B) or white (undecided), each with a heading tick.
+In a scenario (:mod:`swarm_decision_env.scenarios`) a robot that is not a
+voter wears a thick ring: stubborn green, mute purple, motor failure orange,
+and a crashed robot is dark grey all over, ring and body.
 """
 
 from __future__ import annotations
@@ -26,6 +29,14 @@ _WALL = np.array([40, 40, 40], np.uint8)
 _LIGHT = np.array([250, 220, 40], np.uint8)
 _BEACON = np.array([[0, 0, 0], [40, 90, 220], [220, 50, 40]], np.uint8)
 _LINK = np.array([120, 200, 120], np.uint8)
+_OUTLINE = np.array([30, 30, 30], np.uint8)
+ROLE_RINGS: dict[str, np.ndarray] = {
+    "stubborn": np.array([20, 170, 60], np.uint8),
+    "mute": np.array([150, 60, 190], np.uint8),
+    "motor": np.array([240, 140, 20], np.uint8),
+    "crashed": np.array([70, 70, 70], np.uint8),
+}
+"""Ring colour of each scenario role that is not a voter."""
 
 
 class Renderer:
@@ -93,8 +104,16 @@ class Renderer:
         ok = (px >= 0).all(axis=1) & (px < self.size).all(axis=1)
         img[px[ok, 0], px[ok, 1]] = colour
 
-    def draw(self, world: World, opinions: np.ndarray) -> np.ndarray | None:
-        """Draw the current state; return the image in ``rgb_array`` mode."""
+    def draw(
+        self, world: World, opinions: np.ndarray, roles: list[str] | None = None
+    ) -> np.ndarray | None:
+        """Draw the current state; return the image in ``rgb_array`` mode.
+
+        Args:
+            world: The world to draw.
+            opinions: Each robot's declared opinion (0 undecided, 1 A, 2 B).
+            roles: Each robot's scenario role (None: every robot a voter).
+        """
         img = self._background(world)
         pos = world.positions
         if self.config.render_radio_links:
@@ -105,10 +124,18 @@ class Renderer:
         self._disc(img, world.arena.light, 0.08, _LIGHT)
         for beacon, zone in zip(world.arena.beacons, world.arena.beacon_zone, strict=True):
             self._disc(img, beacon, 0.05, _BEACON[zone])
-        outline = np.array([30, 30, 30], np.uint8)
-        for p, o in zip(pos, np.asarray(opinions).tolist(), strict=True):
-            self._disc(img, p, ROBOT_RADIUS, outline)
-            self._disc(img, p, ROBOT_RADIUS * 0.8, _OPINION_COLOURS[o])
+        outline = _OUTLINE
+        names = roles if roles is not None else ["voter"] * len(pos)
+        for p, o, role in zip(pos, np.asarray(opinions).tolist(), names, strict=True):
+            ring = ROLE_RINGS.get(role)
+            if ring is None:
+                self._disc(img, p, ROBOT_RADIUS, outline)
+                self._disc(img, p, ROBOT_RADIUS * 0.8, _OPINION_COLOURS[o])
+            elif role == "crashed":
+                self._disc(img, p, ROBOT_RADIUS, ring)
+            else:
+                self._disc(img, p, ROBOT_RADIUS * 1.25, ring)
+                self._disc(img, p, ROBOT_RADIUS * 0.8, _OPINION_COLOURS[o])
         tips = pos + ROBOT_RADIUS * np.column_stack(
             [np.cos(world.headings), np.sin(world.headings)]
         )

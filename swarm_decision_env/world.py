@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.arena import ZONE_A, ZONE_B, Arena, Floor
+from swarm_decision_env.arena import Arena, Floor
 from swarm_decision_env.config import WHEEL_DISTANCE, EnvConfig
 from swarm_decision_env.drive import body_velocity, wheel_speeds
 from swarm_decision_env.neighbors import neighbour_lists
@@ -72,9 +72,17 @@ class World:
     Args:
         config: The validated env config.
         rng: The env's generator: placement, floor, packet loss all draw from it.
+        poses: Start ``(positions (N, 2), headings (N,))``, already validated
+            (:func:`swarm_decision_env.placement.start_poses`); None draws a
+            random placement in the nest.
     """
 
-    def __init__(self, config: EnvConfig, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        config: EnvConfig,
+        rng: np.random.Generator,
+        poses: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         """Place the robots and build the physics, radio and replicas."""
         self.config = config
         self.rng = rng
@@ -82,9 +90,9 @@ class World:
         self.floor = Floor(config, self.arena)
         self.floor.reset(rng)
         n = config.n_robots
-        positions, headings = place_robots(
-            n, config.arena_size, config.placement, config.placement_std, rng
-        )
+        if poses is None:
+            poses = place_robots(n, config.arena_size, config.placement, config.placement_std, rng)
+        positions, headings = poses
         self.physics = make_physics(
             config.physics, positions, headings, self.arena.half, config.physics_substeps
         )
@@ -102,6 +110,25 @@ class World:
             n, config.stigmergy_keys, config.packet_bytes, config.packet_loss, handler
         )
         self.turning = np.zeros(n, np.int8)
+        self.silent: np.ndarray | None = None  # robots whose radio sends nothing (a task sets it)
+        self.deaf: np.ndarray | None = None  # robots whose radio hears nothing
+        self.readings = self.sense()
+
+    def move_robots(self, positions: np.ndarray, headings: np.ndarray) -> None:
+        """Put every robot at new poses mid-episode and read the sensors there.
+
+        The physics is rebuilt with bodies at rest at these poses; the radio
+        queues, stigmergy replicas and floor are kept (how a test brings a
+        robot into range). Start poses belong in ``reset(options=...)``.
+
+        Args:
+            positions: Robot centres, shape (N, 2).
+            headings: Headings in radians, shape (N,).
+        """
+        cfg = self.config
+        self.physics = make_physics(
+            cfg.physics, positions, headings, self.arena.half, cfg.physics_substeps
+        )
         self.readings = self.sense()
 
     @property
@@ -135,7 +162,7 @@ class World:
         forward, turn = body_velocity(left, right, WHEEL_DISTANCE)
         self.physics.step(forward, turn)
         indptr, indices = neighbour_lists(self.physics.positions, cfg.comm_range, self.arena.half)
-        self.radio.exchange(indptr, indices, self.replicas, self.rng)
+        self.radio.exchange(indptr, indices, self.replicas, self.rng, self.silent, self.deaf)
         self.readings = self.sense()
         return self.readings
 
@@ -155,11 +182,3 @@ class World:
             beacon=beacon_heard(pos, self.arena),
             contact=contact,
         )
-
-    def better_zone(self) -> int:
-        """The zone with the higher fill ratio (ZONE_A / ZONE_B), 0 if equal."""
-        if self.config.rho_a > self.config.rho_b:
-            return ZONE_A
-        if self.config.rho_b > self.config.rho_a:
-            return ZONE_B
-        return 0

@@ -1,14 +1,13 @@
 """Helpers shared by the environment tests.
 
 Most behaviour tests need robots standing at known places, which the env's
-random nest placement never gives. The ``placed_env`` fixture builds an env,
-resets it, then swaps its physics for a fresh world of the env's configured
-backend (``physics``: :func:`swarm_decision_env.world.make_physics`) whose
-bodies start at the given positions and headings (the world keeps its arena,
-floor, radio and stigmergy replicas, which do not depend on where robots
-are). Robots given zero move actions (:func:`idle`) then stay exactly where
-they were put: the control bodies get zero velocity and the joints have no
-bias to correct.
+random nest placement never gives. The ``placed_env`` fixture builds an env
+and resets it with ``options={"positions": ..., "headings": ...}``, the
+public way to start from given poses; :func:`place` moves the robots of a
+running episode (:meth:`swarm_decision_env.world.World.move_robots`). Robots
+given zero move actions (:func:`idle`) then stay exactly where they were
+put: the control bodies get zero velocity and the joints have no bias to
+correct.
 """
 
 from __future__ import annotations
@@ -22,7 +21,6 @@ import pytest
 from swarm_decision_env import swarm_decision_v0
 from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.env import SwarmDecisionEnv
-from swarm_decision_env.world import make_physics
 
 
 def place(
@@ -43,9 +41,7 @@ def place(
     n = env.config.n_robots
     assert pos.shape[0] == n, f"{pos.shape[0]} positions for {n} robots"
     head = np.zeros(n) if headings is None else np.asarray(headings, np.float64).reshape(n)
-    cfg = env.config
-    world.physics = make_physics(cfg.physics, pos, head, world.arena.half, cfg.physics_substeps)
-    world.readings = world.sense()
+    world.move_robots(pos, head)
 
 
 def idle(env: SwarmDecisionEnv) -> SwarmAction:
@@ -57,8 +53,8 @@ def idle(env: SwarmDecisionEnv) -> SwarmAction:
 def placed_env() -> Callable[..., SwarmDecisionEnv]:
     """Return a factory ``make(positions, headings=None, seed=0, **env_kwargs)``.
 
-    It builds ``swarm_decision_v0.parallel_env(n_robots=len(positions), **env_kwargs)``,
-    resets it with ``seed`` and places the robots (see :func:`place`).
+    It builds ``swarm_decision_v0.parallel_env(n_robots=len(positions), **env_kwargs)``
+    and resets it with ``seed`` and the robots at these poses.
     """
 
     def make(
@@ -69,8 +65,8 @@ def placed_env() -> Callable[..., SwarmDecisionEnv]:
     ) -> SwarmDecisionEnv:
         pos = np.asarray(positions, np.float64).reshape(-1, 2)
         env = swarm_decision_v0.parallel_env(n_robots=pos.shape[0], **env_kwargs)
-        env.reset(seed=seed)
-        place(env, pos, headings)
+        head = None if headings is None else np.asarray(headings, np.float64)
+        env.reset(seed=seed, options={"positions": pos, "headings": head})
         return env
 
     return make

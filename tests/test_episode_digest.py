@@ -23,6 +23,7 @@ import pytest
 from swarm_decision_env import swarm_decision_v0
 from swarm_decision_env.baselines import run_episode
 from swarm_decision_env.env import BatchStep
+from swarm_decision_env.scenario_config import SCENARIO_DEFAULTS
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_env_determinism import _canon, random_actions  # noqa: E402
@@ -70,8 +71,25 @@ def _policy_digest(policy: str, seed: int, kwargs: dict[str, Any]) -> str:
         )  # fmt: skip
 
     result = run_episode(policy, seed=seed, on_step=record, **kwargs)
-    _canon({k: v for k, v in result.as_dict().items() if k != "wall_time_s"}, h)
+    _canon(_as_before(result.as_dict()), h)
     return h.hexdigest()
+
+
+def _as_before(result: dict[str, Any]) -> dict[str, Any]:
+    """The result as the digests knew it: without the wall time, and without what came later.
+
+    Keys added since the digests were taken (the scenario keywords at their
+    defaults, a ``scenario`` of None) are left out, so the digest certifies
+    that every value that existed then is unchanged.
+    """
+    out = {k: v for k, v in result.items() if k != "wall_time_s"}
+    if out.get("scenario", 0) is None:
+        del out["scenario"]
+    out["env_kwargs"] = {
+        k: v for k, v in out["env_kwargs"].items()
+        if not (k in SCENARIO_DEFAULTS and v == SCENARIO_DEFAULTS[k])
+    }  # fmt: skip
+    return out
 
 
 def episode_digest(name: str) -> str:

@@ -66,9 +66,7 @@ def _given_env(env: Any, env_kwargs: dict[str, Any]) -> SwarmDecisionEnv | None:
             f"got {type(env).__name__}; a mode is a keyword: mode='goal'"
         )
     if env_kwargs:
-        raise TypeError(
-            f"pass either an env or env keywords, not both (got {sorted(env_kwargs)})"
-        )
+        raise TypeError(f"pass either an env or env keywords, not both (got {sorted(env_kwargs)})")
     return inner
 
 
@@ -178,8 +176,7 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
             self._rng, _ = seeding.np_random(seed)
         self.env = self.envs[int(self._rng.integers(len(self.envs)))]
         batch = self.env.reset_batch(seed=int(self._rng.integers(2**31 - 1)), options=options)
-        assert self.env.world is not None
-        self._better = self.env.world.better_zone()
+        self._better = self.env.task.better_zone()
         features = self.controller.reset(self.env.layout, batch.observations)
         self.agents = list(self.possible_agents)
         return self._split(features), {a: {} for a in self.agents}

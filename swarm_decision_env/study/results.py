@@ -38,6 +38,7 @@ import pyarrow.parquet as pq
 
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.metrics import EpisodeMetrics
+from swarm_decision_env.scenario_metrics import ScenarioRow
 
 ROWS = "rows"
 MAPS = "maps"
@@ -73,7 +74,9 @@ def schema() -> pa.Schema:
     """Return the schema of a row.
 
     Columns: ``config_hash``, ``policy``, ``label``, ``policy_params`` (JSON),
-    ``seed``, every env keyword, every episode metric, ``wall_time_s``,
+    ``seed``, every env keyword, every episode metric, the scenario columns
+    (:class:`~swarm_decision_env.scenario_metrics.ScenarioRow`, null without
+    a scenario; a row file from before them reads with them null), ``wall_time_s``,
     ``version`` and ``error`` (null unless the episode raised).
     """
     fields = [
@@ -86,6 +89,8 @@ def schema() -> pa.Schema:
     for f in dataclasses.fields(EnvConfig):
         fields.append(pa.field(f.name, _arrow_type(str(f.type))))
     for f in dataclasses.fields(EpisodeMetrics):
+        fields.append(pa.field(f.name, _arrow_type(str(f.type))))
+    for f in dataclasses.fields(ScenarioRow):
         fields.append(pa.field(f.name, _arrow_type(str(f.type))))
     fields += [
         pa.field("wall_time_s", pa.float64()),

@@ -29,6 +29,7 @@ from typing import Any
 from tqdm import tqdm
 
 from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.scenario_metrics import scenario_row
 from swarm_decision_env.study.results import ResultsDir, metric_columns
 from swarm_decision_env.study.spec import MapSpec, SweepSpec, Task, import_modules
 from swarm_decision_env.workers import kill_workers, process_pool
@@ -108,6 +109,7 @@ def run_task(
         )
         res = result.as_dict()
         row.update({k: res[k] for k in metric_columns()})
+        row.update(scenario_row(res["scenario"]))
     except Exception as exc:  # noqa: BLE001 - recorded in the row, the sweep goes on
         row["error"] = f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}"
         recorder = None

@@ -47,6 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from swarm_decision_env.config import EnvConfig, keyword_names
+from swarm_decision_env.scenario_config import SCENARIO_DEFAULTS
 from swarm_decision_env.study import fields
 
 DEFAULT_INTERVALS: dict[str, tuple[float, float]] = {
@@ -147,7 +148,10 @@ def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], 
 
     The env keywords are resolved against the defaults first, so writing a
     default explicitly gives the same key as leaving it out, and an integer
-    given for a float keyword (``comm_range = 1``) counts as that float.
+    given for a float keyword (``comm_range = 1``) counts as that float. The
+    scenario keywords (``SCENARIO_DEFAULTS``) count only where they differ
+    from their defaults, so the keys of episodes without a scenario are the
+    keys they had before those keywords existed.
 
     Args:
         policy: Registry name of the policy.
@@ -163,6 +167,9 @@ def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], 
         value = full[name]
         if isinstance(value, int) and not isinstance(value, bool):
             full[name] = float(value)
+    for name, default in SCENARIO_DEFAULTS.items():
+        if full[name] == default:  # keys of sweeps from before the scenarios stay as they were
+            del full[name]
     record: dict[str, Any] = {
         "policy": policy, "params": _jsonable(params), "env": _jsonable(full), "seed": seed,
     }  # fmt: skip

@@ -32,6 +32,8 @@ class ScenarioRow:
             the last full second.
         site_change_log: The per-change record (time, ratios, re-convergence
             time) as JSON.
+        declared_better_log: The share of voters declaring the better site,
+            once per simulated second, as a JSON list (NaN as null).
     """
 
     stubborn_robots: int | None = None
@@ -42,6 +44,7 @@ class ScenarioRow:
     reconvergence_s: float | None = None
     final_declared_better: float | None = None
     site_change_log: str | None = None
+    declared_better_log: str | None = None
 
 
 def scenario_columns() -> list[str]:
@@ -73,5 +76,8 @@ def scenario_row(summary: Mapping[str, Any] | None) -> dict[str, Any]:
             reconvergence_s=last,
             final_declared_better=declared[-1] if declared else None,
             site_change_log=json.dumps(changes) if changes else None,
+            declared_better_log=json.dumps(
+                [None if math.isnan(v) else v for v in summary["declared_better"]]
+            ),
         )
     )

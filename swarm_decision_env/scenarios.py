@@ -19,12 +19,14 @@ bit for bit as before.
   ``mute``: it moves and hears but never transmits. ``motor``: it cannot move
   but its radio works.
 - **Stubborn robots** (``stubborn_share``): robots chosen at reset declare
-  ``stubborn_opinion`` every tick, broadcast it tagged with belief 1.0 every
-  tick, and every ``stubborn_put_period`` ticks put 1.0 to its zone's key and
-  0.0 to the other keys (key 0 is zone A, key 1 zone B, as the baselines
-  use them); they move as their policy says and make its gets. The policy's
-  other choices for them are overridden, and every other robot runs the
-  policy unchanged.
+  ``stubborn_opinion`` every tick; every ``stubborn_put_period`` ticks
+  (from tick 0) they put 1.0 to its zone's key and 0.0 to the other keys
+  (key 0 is zone A, key 1 zone B, as the baselines use them), and on every
+  other tick they broadcast it tagged with belief 1.0. (A 75-byte packet
+  holds one broadcast or two stigmergy messages, the broadcast first: a
+  robot that broadcast on every tick would never send its PUT.) They move
+  as their policy says and make its gets; the policy's other choices for
+  them are overridden, and every other robot runs the policy unchanged.
 
 Failed and stubborn robots leave the consensus count: the swarm has
 converged when every *voter* (every robot that is neither) declares the same
@@ -201,10 +203,12 @@ class ScenarioTask(DecisionTask):
     def _override_stubborn(self, action: SwarmAction, tick: int) -> None:
         mask = self.stubborn
         zone = self.stubborn_zone
-        action.opinion[mask] = zone
-        action.broadcast[mask] = zone
-        action.belief[mask] = 1.0
         put_now = tick % self.config.stubborn_put_period == 0
+        action.opinion[mask] = zone
+        # A packet holds one broadcast or two stigmergy messages, the broadcast first: on
+        # its put ticks the robot does not broadcast, or its PUT would never be sent.
+        action.broadcast[mask] = 0 if put_now else zone
+        action.belief[mask] = 1.0
         action.put[mask] = put_now
         values = np.zeros(self.config.stigmergy_keys)
         if zone - 1 < values.shape[0]:
@@ -284,7 +288,8 @@ class ScenarioTask(DecisionTask):
             at the end; ``voters``: robots that count in the consensus;
             ``declared_better``, ``in_better_zone``: the share of voters
             declaring the better site and standing in it, once per simulated
-            second (at the end of each second's last tick).
+            second (at the end of each second's last tick) and on the last
+            tick of an episode that ends within a second.
         """
         tps = self.config.ticks_per_second
         changes = []
@@ -297,7 +302,11 @@ class ScenarioTask(DecisionTask):
                     "reconvergence_s": None if done is None else (done - change.tick) / tps,
                 }
             )
-        per_second = slice(tps - 1, None, tps)
+        declared = self._declared_better[tps - 1 :: tps]
+        present = self._in_better_zone[tps - 1 :: tps]
+        if self.tick % tps:  # the episode ended within a second: its last tick too
+            declared.append(self._declared_better[-1])
+            present.append(self._in_better_zone[-1])
         return {
             "site_changes": changes,
             "stubborn": int(self.stubborn.sum()),
@@ -305,8 +314,8 @@ class ScenarioTask(DecisionTask):
             "mute": int(np.count_nonzero(self.failed == MUTE)),
             "motor": int(np.count_nonzero(self.failed == MOTOR)),
             "voters": int(self._voters.sum()),
-            "declared_better": [round(v, 6) for v in self._declared_better[per_second]],
-            "in_better_zone": [round(v, 6) for v in self._in_better_zone[per_second]],
+            "declared_better": [round(v, 6) for v in declared],
+            "in_better_zone": [round(v, 6) for v in present],
         }
 
     def info(self) -> dict[str, Any]:

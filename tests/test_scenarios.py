@@ -17,6 +17,7 @@ from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.radio import TAG_A, TAG_B
 from swarm_decision_env.scenario_metrics import scenario_columns, scenario_row
 from swarm_decision_env.scenarios import CRASHED, MOTOR, MUTE, ScenarioTask
+from swarm_decision_env.stigmergy import MSG_PUT
 from swarm_decision_env.study.spec import config_hash
 from swarm_decision_env.task import DecisionTask
 
@@ -125,8 +126,8 @@ def test_reconvergence_time_on_a_constructed_case(placed_env) -> None:
     assert ep["convergence_time_s"] == pytest.approx(3.1)
     (change,) = ep["scenario"]["site_changes"]
     assert change["reconvergence_s"] == pytest.approx(2.1)
-    declared = ep["scenario"]["declared_better"]  # once a second: t = 1, 2, 3 s
-    assert declared == [1.0, 0.0, 0.0]
+    declared = ep["scenario"]["declared_better"]  # once a second (t = 1, 2, 3 s), then tick 30
+    assert declared == [1.0, 0.0, 0.0, 1.0]
     row = scenario_row(ep["scenario"])
     assert row["reconverged"] is True and row["reconvergence_s"] == pytest.approx(2.1)
     assert set(row) == set(scenario_columns())
@@ -227,15 +228,16 @@ def test_the_scenario_draws_leave_the_placement_of_a_seed_alone() -> None:
 
 @pytest.mark.parametrize(("opinion", "zone"), [("worse", OPINION_B), ("better", OPINION_A),
                                                ("B", OPINION_B), ("A", OPINION_A)])  # fmt: skip
-def test_a_stubborn_robots_broadcasts_never_change(placed_env, opinion: str, zone: int) -> None:
+def test_a_stubborn_robots_messages_never_change(placed_env, opinion: str, zone: int) -> None:
     env = placed_env(
         [(-0.2, 0.0), (0.2, 0.0)], stubborn_share=0.4, stubborn_opinion=opinion,
         stubborn_put_period=5,
     )  # fmt: skip
     stubborn = int(np.flatnonzero(env.task.stubborn)[0])
     other = 1 - stubborn
+    own = [1.0, 0.0] if zone == OPINION_A else [0.0, 1.0]
     rng = np.random.default_rng(0)
-    for _ in range(20):
+    for t in range(20):
         action = idle(env)  # the voter stays undecided: the episode goes on
         action.broadcast[stubborn] = rng.integers(0, 3)
         action.belief[stubborn] = rng.random()
@@ -244,15 +246,19 @@ def test_a_stubborn_robots_broadcasts_never_change(placed_env, opinion: str, zon
         action.put_value[stubborn] = rng.random(2)
         step = env.step_batch(action)
         out = env.world.radio.outbox
-        assert out.bc_tag[stubborn] == (TAG_A if zone == OPINION_A else TAG_B)
-        assert out.bc_value[stubborn] == 1.0
         assert step.opinion[stubborn] == zone
-        mean = env.layout.field(step.observations, "radio_mean")[other]
-        assert mean[zone - 1] == pytest.approx(1.0)
-    # Its replica holds its own zone at 1.0 and the other at 0.0 (puts every 5 ticks).
-    np.testing.assert_array_equal(
-        env.world.replicas.value[stubborn], [1.0, 0.0] if zone == OPINION_A else [0.0, 1.0]
-    )
+        if t % 5 == 0:  # a put tick: the PUTs of both keys take the packet
+            assert out.bc_tag[stubborn] == 0
+            np.testing.assert_array_equal(out.st_type[stubborn], [MSG_PUT, MSG_PUT])
+            np.testing.assert_array_equal(out.st_value[stubborn], own)
+        else:
+            assert out.bc_tag[stubborn] == (TAG_A if zone == OPINION_A else TAG_B)
+            assert out.bc_value[stubborn] == 1.0
+            mean = env.layout.field(step.observations, "radio_mean")[other]
+            assert mean[zone - 1] == pytest.approx(1.0)
+    # Its replica, and the other robot's, hold its zone at 1.0 and the other at 0.0.
+    np.testing.assert_array_equal(env.world.replicas.value[stubborn], own)
+    np.testing.assert_array_equal(env.world.replicas.value[other], own)
     assert env.task.roles()[stubborn] == "stubborn"
 
 

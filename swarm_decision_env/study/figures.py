@@ -11,6 +11,9 @@
   limit, so they never squash the rest of the axis.
 - ``stagnation_<label>_R<r>`` and ``movement_<label>_R<r>`` (Figs. 4-6):
   see :mod:`swarm_decision_env.study.map_figures`.
+- ``scenario_stubborn``, ``scenario_swap``, ``scenario_crash``: the
+  scenarios beyond the study, see :mod:`swarm_decision_env.study.scenario_figures`;
+  Fig. 3 and the maps are drawn from the rows without a scenario.
 
 ``plot`` writes ``figures/manifest.json`` beside them: the files and a digest
 of the rows and maps they were drawn from, so ``report`` reuses figures that
@@ -54,6 +57,13 @@ _FAIL_STEP = 0.11  # axes fraction between the rows of crosses of two ranges
 def ok_rows(df: pd.DataFrame) -> pd.DataFrame:
     """Return the rows of episodes that finished without an error."""
     return df[df["error"].isna()].copy()
+
+
+def study_rows(df: pd.DataFrame) -> pd.DataFrame:
+    """Return the rows of episodes without a scenario (the study's own task)."""
+    if "stubborn_robots" not in df.columns:  # rows from before the scenario columns
+        return df
+    return df[df["stubborn_robots"].isna()]
 
 
 def labels_in_order(df: pd.DataFrame) -> list[str]:
@@ -291,9 +301,11 @@ def plot(
         workers: Processes drawing the map figures (1: this one only).
 
     Returns:
-        The paths written, Fig. 3 first, then each (label, R)'s maps.
+        The paths written, Fig. 3 first, then each (label, R)'s maps, then
+        the scenario figures.
     """
     from swarm_decision_env.study.map_figures import map_groups
+    from swarm_decision_env.study.scenario_figures import has_scenarios, scenario_figures
 
     root = Path(root)
     pool = _fork_pool(workers, root)
@@ -305,15 +317,18 @@ def plot(
         folder = root / FIGURES
         folder.mkdir(exist_ok=True)
         jobs: list[tuple[Any, ...]] = []
-        if not df.empty:
-            for (label, r), by_n in sorted(map_groups(df, results).items()):
+        study = study_rows(df)
+        if not study.empty:
+            for (label, r), by_n in sorted(map_groups(study, results).items()):
                 jobs.append(("stagnation", label, r, by_n, folder, formats))
                 if by_n[min(by_n)]["movement"]:
                     jobs.append(("movement", label, r, by_n, folder, formats))
         pending = [pool.apply_async(_map_figure, job) for job in jobs] if pool else []
-        paths = fig3(df, folder, formats) if not df.empty else []
+        paths = fig3(study, folder, formats) if not study.empty else []
         for k, job in enumerate(jobs):
             paths += pending[k].get() if pool else _map_figure(*job)
+        if has_scenarios(df):
+            paths += scenario_figures(df, folder, formats)
     finally:
         if pool is not None:
             pool.terminate()

@@ -1,4 +1,4 @@
-"""Built-in sweeps: ``paper``, ``quick`` and ``smoke``."""
+"""Built-in sweeps: ``paper``, ``paper-study``, ``quick``, ``smoke`` and ``scenarios``."""
 
 from __future__ import annotations
 
@@ -9,7 +9,18 @@ from swarm_decision_env.study.spec import MapSpec, PolicyEntry, SpecError, Sweep
 HB_SIZES = [2, 4, 6, 10, 20, 40, 60, 80, 100, 120, 150]
 DOL_SIZES = [3, 6, 9, 12, 24, 36, 60, 81, 99, 120, 150]
 PAPER_RANGES = [0.4, 0.8, 1.2]
-PRESETS = ("paper", "paper-study", "quick", "smoke")
+PRESETS = ("paper", "paper-study", "quick", "smoke", "scenarios")
+STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
+SCENARIO_SIZES = [20, 60]
+STUBBORN_SHARES = [0.0, 0.05, 0.1, 0.2]
+SWAP = "200:0.1:0.9"  # the sites swap qualities at t = 200 s, after every strategy's consensus
+CRASHES = "crash:0.1@10"  # 10 % of the swarm crashes at t = 10 s, in the middle of the decision
+SCENARIO_VARIANTS: dict[str, dict[str, Any]] = {
+    "stubborn": {"stubborn_share": STUBBORN_SHARES},
+    "swap": {"site_changes": SWAP},
+    "crash": {"failures": CRASHES},
+}
+"""The ``scenarios`` preset's variants: label suffix -> the env keywords it adds."""
 
 
 def _study(name: str, seeds: int, hb: list[int], dol: list[int], ranges: list[float],
@@ -42,6 +53,11 @@ def preset(name: str) -> SweepSpec:
       (6,000 ticks, a tenth of the study's): 72 episodes.
     - ``smoke``: seconds, for CI: N in {2, 4} (DoL {3, 6}), R = 0.8, 1 seed,
       200 ticks.
+    - ``scenarios``: the three strategies beyond the study
+      (docs/scenarios.md) at N in {20, 60}, R = 0.8, 6 seeds, limit 900 s:
+      stubborn shares {0, 5, 10, 20 %} (label ``<strategy>.stubborn``), the
+      sites swapping qualities at 200 s (``<strategy>.swap``) and 10 % of
+      the robots crashing at 10 s (``<strategy>.crash``): 216 episodes.
 
     Raises:
         SpecError: For an unknown preset name.
@@ -57,5 +73,21 @@ def preset(name: str) -> SweepSpec:
                       {"max_cycles": 6_000})
     if name == "smoke":
         return _study("smoke", 1, [2, 4], [3, 6], [0.8], {"max_cycles": 200})
+    if name == "scenarios":
+        return _scenarios()
     raise SpecError(f"unknown preset {name!r}; presets: {PRESETS}")
+
+
+def _scenarios() -> SweepSpec:
+    policies = tuple(
+        PolicyEntry(strategy, label=f"{strategy}.{variant}", env=dict(env))
+        for strategy in STRATEGIES
+        for variant, env in SCENARIO_VARIANTS.items()
+    )
+    return SweepSpec(
+        name="scenarios",
+        policies=policies,
+        env={"n_robots": SCENARIO_SIZES, "comm_range": 0.8, "max_cycles": 9_000},
+        seeds=tuple(range(6)),
+    )
 

@@ -4,7 +4,9 @@
 ``plot`` drew from the same rows are reused), checks each of the paper's
 findings (:mod:`.findings`) and writes ``<root>/report.md``: the
 sweep's extent, a verdict table, the numbers behind each verdict, the figures
-and a per-configuration summary table.
+and a per-configuration summary table, all from the rows without a scenario;
+rows with one add the section "Scenarios beyond the study"
+(:mod:`.scenario_findings`).
 """
 
 from __future__ import annotations
@@ -17,9 +19,18 @@ from typing import Any
 import pandas as pd
 
 import swarm_decision_env
-from swarm_decision_env.study.figures import FIGURES, labels_in_order, ok_rows, plot, up_to_date
+from swarm_decision_env.study.figures import (
+    FIGURES,
+    labels_in_order,
+    ok_rows,
+    plot,
+    study_rows,
+    up_to_date,
+)
 from swarm_decision_env.study.findings import check_all, prepare
 from swarm_decision_env.study.results import ResultsDir, env_columns
+from swarm_decision_env.study.scenario_figures import has_scenarios
+from swarm_decision_env.study.scenario_findings import scenario_section
 
 REPORT = "report.md"
 
@@ -82,7 +93,8 @@ def write_report(root: str | Path) -> Path:
     root = Path(root)
     results = ResultsDir(root)
     raw = results.read()
-    df = ok_rows(raw)
+    every = ok_rows(raw)
+    df = study_rows(every)  # the study's findings and tables: rows without a scenario
     figures = up_to_date(root) or plot(root)
     verdicts = check_all(df)
     lines = [
@@ -90,7 +102,7 @@ def write_report(root: str | Path) -> Path:
         "",
         f"Results folder `{root.name}`, package version "
         f"{', '.join(sorted(set(raw['version'].dropna()))) or swarm_decision_env.__version__}. "
-        f"{len(raw)} episodes, {len(raw) - len(df)} raised an error.",
+        f"{len(raw)} episodes, {len(raw) - len(every)} raised an error.",
         "",
     ]
     if not df.empty:
@@ -132,6 +144,8 @@ def write_report(root: str | Path) -> Path:
     if not df.empty:
         lines += ["## Per-configuration summary", "", summary_table(df), "",
                   "\\* a run that did not converge counts as the time limit.", ""]
+    if has_scenarios(every):
+        lines += scenario_section(every)
     errors = raw[raw["error"].notna()]
     if not errors.empty:
         lines += ["## Episodes that raised", ""]

@@ -148,7 +148,10 @@ def test_environment_md_info_table_matches_the_infos() -> None:
     _, infos = env.reset(seed=0)
     step_keys = set(infos["robot_0"])
     documented = [r[0] for r in info_rows]
-    assert set(documented) == step_keys | {"episode"}
+    scenario = swarm_decision_v0.parallel_env(n_robots=3, stubborn_share=0.3)
+    scenario_keys = set(scenario.reset(seed=0)[1]["robot_0"]) - step_keys
+    assert scenario_keys == {"role", "fill_ratios", "voters"}
+    assert set(documented) == step_keys | scenario_keys | {"episode"}
     idle = {
         a: {
             "move": np.zeros(2, np.float32),

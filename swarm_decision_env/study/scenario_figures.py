@@ -7,8 +7,8 @@ combine several are left out of the figures.
 
 - ``scenario_stubborn``: correct rate and convergence time (median, band
   from the 25th to the 75th percentile; a run that did not converge counts
-  as the time limit) against the stubborn share, a line per strategy, a
-  column per N.
+  as the time limit, dotted) against the stubborn share, a line per
+  strategy, a column per N.
 - ``scenario_swap``: the share of voters declaring the better site, once a
   second and on the last tick (median over seeds, quartile band), a line
   per strategy, a column per N, the change marked; an episode that ended
@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from swarm_decision_env.config import TICKS_PER_SECOND
 from swarm_decision_env.names import STRATEGY_ORDER, display_name
 from swarm_decision_env.scenario_config import site_schedule
 from swarm_decision_env.study.figures import FORMATS, panel_grid, save
@@ -109,6 +110,10 @@ def stubborn_figure(data: pd.DataFrame, folder: Path, formats: Sequence[str]) ->
                             label=display_name(policy))  # fmt: skip
             axes[1, c].plot(share, q[0.5], "-", marker=marker, ms=size, color=colour)
             axes[1, c].fill_between(share, q[0.25], q[0.75], color=colour, alpha=0.2)
+        limit = float(at_n["max_cycles"].max()) / TICKS_PER_SECOND
+        axes[1, c].axhline(limit, color="gray", ls=":", lw=0.8)
+        axes[1, c].annotate("time limit", (0.02, limit), xycoords=("axes fraction", "data"),
+                            va="bottom", fontsize=7, color="gray")  # fmt: skip
         axes[0, c].set_title(f"N = {n}")
         axes[0, c].set_ylim(-5, 105)
         axes[1, c].set_xlabel("stubborn robots (% of N)")
@@ -158,8 +163,9 @@ def swap_figure(data: pd.DataFrame, folder: Path, formats: Sequence[str]) -> lis
             ax.plot(t, q[1], color=colour, label=display_name(policy), marker=marker,
                     markevery=max(length // 8, 1), ms=4)  # fmt: skip
             ax.fill_between(t, q[0], q[2], color=colour, alpha=0.2)
-        for change in {c for s in at_n["site_changes"] for c in site_schedule(str(s), 10)}:
-            ax.axvline(change.time_s, color="k", ls="--", lw=0.8)
+        schedules = [site_schedule(str(s), TICKS_PER_SECOND) for s in set(at_n["site_changes"])]
+        for time_s in {change.time_s for schedule in schedules for change in schedule}:
+            ax.axvline(time_s, color="k", ls="--", lw=0.8)
         ax.set_title(f"N = {n}")
         ax.set_xlabel("time (s)")
         ax.set_ylim(-5, 105)

@@ -41,7 +41,7 @@ from swarm_decision_env.baselines.kernels import GO_TO_ZONE, NETWORK, division_o
 from swarm_decision_env.baselines.zone_cycle import (
     ZONE_A,
     ZONE_B,
-    ZONE_NONE,
+    ZONE_NEST,
     ZoneCyclePolicy,
     check_bool,
     check_int,
@@ -152,7 +152,7 @@ class DivisionOfLabor(ZoneCyclePolicy):
         super().reset(agents, layout, seed)
         zone_of_role = np.array([_ROLE_ZONE[r] for r in self.roles], np.int8)
         self.zone[:] = zone_of_role[self.ids % len(self.roles)]
-        self.state[:] = np.where(self.zone == ZONE_NONE, NETWORK, GO_TO_ZONE)
+        self.state[:] = np.where(self.zone == ZONE_NEST, NETWORK, GO_TO_ZONE)
 
     def act(self, observations: np.ndarray) -> SwarmAction:
         """Advance every robot's state machine by one tick and return the actions.
@@ -163,4 +163,4 @@ class DivisionOfLabor(ZoneCyclePolicy):
         return self._step(division_of_labor_step, observations)
 
 
-_ROLE_ZONE = {"A": ZONE_A, "B": ZONE_B, "nest": ZONE_NONE}
+_ROLE_ZONE = {"A": ZONE_A, "B": ZONE_B, "nest": ZONE_NEST}

@@ -35,12 +35,7 @@ from swarm_decision_env.baselines.primitives import (
     obstacle_row,
     taxis_row,
 )
-
-NEST = 0
-ZONE_A = 1
-ZONE_B = 2
-KEY_A = 0
-KEY_B = 1
+from swarm_decision_env.constants import KEY_A, KEY_B, ZONE_A, ZONE_B, ZONE_NEST
 
 # Travel cycle (Honey Bee, Stigmergy) states.
 GO_TO_ZONE = 0
@@ -312,7 +307,7 @@ def travel_cycle_step(
                 imem[i, I_STATE] = GO_TO_ZONE
                 _hold(obs, i, off, par, mem, imem, out, avoid_now)
         elif state == RETURN:
-            if here == NEST:
+            if here == ZONE_NEST:
                 imem[i, I_STATE] = WAIT
                 _hold(obs, i, off, par, mem, imem, out, avoid_now)
             else:
@@ -322,7 +317,7 @@ def travel_cycle_step(
             imem[i, I_TIMER] += 1
             t = imem[i, I_TIMER]
             _explore(obs, i, off, par, mem, imem, out, avoid_now)
-            if here != NEST:
+            if here != ZONE_NEST:
                 imem[i, I_STATE] = RETURN  # the rest of the tick still runs
             belief = mem[i, S_BELIEF]
             decided = False
@@ -338,7 +333,7 @@ def travel_cycle_step(
                     imem[i, I_LISTENING] = 0
                     decided = True
             else:
-                if t > update_tick and imem[i, I_UPDATED] == 0 and z != NEST:
+                if t > update_tick and imem[i, I_UPDATED] == 0 and z != ZONE_NEST:
                     key = KEY_A if z == ZONE_A else KEY_B
                     x = _aggregate(obs, i, off, key)
                     get[i, key] = True
@@ -351,7 +346,7 @@ def travel_cycle_step(
                     agg_a = _aggregate(obs, i, off, KEY_A)
                     agg_b = _aggregate(obs, i, off, KEY_B)
                     if par[P_TIE_NO_GROUP] > 0.0:
-                        imem[i, I_ZONE] = NEST
+                        imem[i, I_ZONE] = ZONE_NEST
                     if agg_a > agg_b:
                         imem[i, I_ZONE] = ZONE_A
                     elif agg_b > agg_a:
@@ -361,7 +356,7 @@ def travel_cycle_step(
             if decided:
                 imem[i, I_CYCLES] += 1
                 imem[i, I_TIMER] = 0
-                if imem[i, I_ZONE] == NEST:  # in no group (tie bug flag): wait again
+                if imem[i, I_ZONE] == ZONE_NEST:  # in no group (tie bug flag): wait again
                     imem[i, I_STATE] = WAIT
                 else:
                     imem[i, I_STATE] = GO_TO_ZONE
@@ -400,10 +395,10 @@ def division_of_labor_step(
         z = imem[i, I_ZONE]
         state = imem[i, I_STATE]
         if state == GO_TO_ZONE:
-            if z == NEST:  # a networker steering back from a zone
+            if z == ZONE_NEST:  # a networker steering back from a zone
                 _follow(obs, i, off, par, -_taxis_sign(imem[i, I_TAG]), mem, imem, out,
                         avoid_now)  # fmt: skip
-                if here == NEST:
+                if here == ZONE_NEST:
                     imem[i, I_STATE] = NETWORK
             else:
                 _follow(obs, i, off, par, _taxis_sign(z), mem, imem, out, avoid_now)
@@ -432,7 +427,7 @@ def division_of_labor_step(
                 imem[i, I_STATE] = GO_TO_ZONE
                 _hold(obs, i, off, par, mem, imem, out, avoid_now)
         else:  # NETWORK
-            if here != NEST:
+            if here != ZONE_NEST:
                 imem[i, I_STATE] = GO_TO_ZONE
                 imem[i, I_TAG] = here
                 _hold(obs, i, off, par, mem, imem, out, avoid_now)
@@ -448,6 +443,6 @@ def division_of_labor_step(
                     elif agg_b > agg_a:
                         imem[i, I_HELD] = ZONE_B
                     elif tie_reset:
-                        imem[i, I_HELD] = NEST
+                        imem[i, I_HELD] = ZONE_NEST
                 imem[i, I_TICKS] += 1
         opinion[i] = imem[i, I_HELD]

@@ -1,9 +1,17 @@
-"""Policy registry: ``make(name, **params)`` builds a policy by name."""
+"""Policy registry: ``make(name, **params)`` builds a policy by name.
+
+The scripted strategies and the random policy are built in. Other packages
+(this one's ``training`` among them) add policies without ``baselines``
+importing them: through :func:`register`, or through an entry point of the
+group :data:`ENTRY_POINT_GROUP` whose object is the factory, loaded the first
+time the policy is built (``learned`` is declared so in ``pyproject.toml``).
+"""
 
 from __future__ import annotations
 
 import inspect
 from collections.abc import Callable, Iterable
+from importlib.metadata import EntryPoint, entry_points
 from typing import Any
 
 from swarm_decision_env.baselines.division_of_labor import DivisionOfLabor
@@ -20,14 +28,25 @@ _REGISTRY: dict[str, Callable[..., SwarmPolicy]] = {
 }
 
 
+ENTRY_POINT_GROUP = "swarm_decision_env.policies"
+_PLUGINS: dict[str, EntryPoint] | None = None  # read once, on first use
+
+
 def register(name: str, factory: Callable[..., SwarmPolicy]) -> None:
     """Register a policy factory under ``name`` (e.g. learned policies)."""
     _REGISTRY[name] = factory
 
 
+def _plugins() -> dict[str, EntryPoint]:
+    global _PLUGINS
+    if _PLUGINS is None:
+        _PLUGINS = {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+    return _PLUGINS
+
+
 def names() -> list[str]:
-    """Return the registered policy names."""
-    return sorted(_REGISTRY)
+    """Return the registered policy names (entry points included, not yet loaded)."""
+    return sorted(set(_REGISTRY) | set(_plugins()))
 
 
 def quirk_params(name: str, quirks: Iterable[str]) -> dict[str, bool]:
@@ -52,6 +71,8 @@ def factory(name: str) -> Callable[..., SwarmPolicy]:
     Raises:
         ValueError: If no policy has that name.
     """
+    if name not in _REGISTRY and name in _plugins():
+        _REGISTRY[name] = _plugins()[name].load()  # imports the plugin's module now
     try:
         return _REGISTRY[name]
     except KeyError:
@@ -65,21 +86,3 @@ def make(name: str, **params: Any) -> SwarmPolicy:
         ValueError: If no policy has that name.
     """
     return factory(name)(**params)
-
-
-def _make_learned(
-    path: str, config: str | None = None, deterministic: bool = False
-) -> SwarmPolicy:
-    """Build ``"learned"``: a trained model file; torch is imported only here.
-
-    Args:
-        path: The model file (``model.zip`` of a training run).
-        config: Its training config; by default the ``config.toml`` beside it.
-        deterministic: Act on the network's most likely action instead of sampling.
-    """
-    from swarm_decision_env.training.learned import LearnedPolicy
-
-    return LearnedPolicy(path, config=config, deterministic=deterministic)
-
-
-register("learned", _make_learned)

@@ -19,19 +19,12 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from swarm_decision_env.actions import OPINION_A, OPINION_B, SwarmAction
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import kernels as K
 from swarm_decision_env.baselines.policy import SwarmPolicy
+from swarm_decision_env.constants import KEY_A, KEY_B, ZONE_A, ZONE_B, ZONE_NEST  # noqa: F401 - re-exported
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
-
-ZONE_NONE = 0
-ZONE_A = OPINION_A  # 1: beacon tag, broadcast tag and opinion of zone A
-ZONE_B = OPINION_B  # 2
-NEST = 0  # beacon_zone() value when no beacon is heard
-
-KEY_A = 0  # stigmergy key holding the aggregate of zone A
-KEY_B = 1  # stigmergy key holding the aggregate of zone B
 
 
 class ZoneCyclePolicy(SwarmPolicy):

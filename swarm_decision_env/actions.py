@@ -40,9 +40,8 @@ import numpy as np
 from gymnasium import spaces
 from numba import njit
 
-OPINION_UNDECIDED = 0
-OPINION_A = 1
-OPINION_B = 2
+from swarm_decision_env.constants import OPINION_A, OPINION_B, OPINION_UNDECIDED  # noqa: F401 - re-exported
+
 ACTION_KEYS = ("move", "broadcast", "belief", "put", "put_value", "get", "opinion")
 _NUMERIC_KINDS = "biuf"  # NumPy dtype kinds: bool, signed, unsigned, float
 # (field, shape after the robot axis ("K": one per stigmergy key), dtype read in)

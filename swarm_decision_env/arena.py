@@ -15,11 +15,7 @@ import numpy as np
 from numba import njit
 
 from swarm_decision_env.config import EnvConfig
-
-ZONE_NEST = 0
-ZONE_A = 1
-ZONE_B = 2
-ZONE_NAMES = ("nest", "A", "B")
+from swarm_decision_env.constants import ZONE_A, ZONE_B, ZONE_NAMES, ZONE_NEST  # noqa: F401 - ZONE_NAMES: re-exported
 
 WALL_THICKNESS = 0.05  # the study's wall boxes, centred on +-half
 BEACON_RANGE = 1.2

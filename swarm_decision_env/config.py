@@ -21,7 +21,15 @@ from typing import Any
 
 import numpy as np
 
+from swarm_decision_env.constants import (  # noqa: F401 - the robot constants, also read from here
+    ROBOT_MASS,
+    ROBOT_RADIUS,
+    TICKS_PER_SECOND,
+    WHEEL_DISTANCE,
+)
+from swarm_decision_env.placement import nest_capacity
 from swarm_decision_env.quirks import resolve_quirks
+from swarm_decision_env.radio import MAX_MESSAGE_BYTES
 
 FLOOR_MODELS = ("bernoulli", "tiles")
 PLACEMENTS = ("uniform", "normal")
@@ -29,11 +37,6 @@ CONFLICT_HANDLERS = ("max_value", "min_value")
 RENDER_MODES = ("human", "rgb_array")
 PHYSICS_BACKENDS = ("pymunk", "fast")
 
-# Khepera IV, the study's robot (docs/environment.md, "The world").
-ROBOT_RADIUS = 0.0704
-WHEEL_DISTANCE = 0.1054
-ROBOT_MASS = 0.4
-TICKS_PER_SECOND = 10
 MAX_TILES_PER_SIDE = 4096  # floor="tiles": the grid is at most 4096 x 4096 tiles
 MAX_CYCLES = 2**31 - 1  # ticks (about 6.8 simulated years); results store int64 columns
 
@@ -254,8 +257,6 @@ class EnvConfig:
         _check_float("tile_size", self.tile_size, 0.0, 1.0, low_open=True)
         _check_choice("placement", self.placement, PLACEMENTS)
         _check_float("placement_std", self.placement_std, 0.0, 2.0, low_open=True)
-        from swarm_decision_env.radio import MAX_MESSAGE_BYTES
-
         _check_int("packet_bytes", self.packet_bytes, MAX_MESSAGE_BYTES, 65_535)
         _check_float("packet_loss", self.packet_loss, 0.0, 1.0, high_open=True)
         _check_int("max_cycles", self.max_cycles, 1, MAX_CYCLES)
@@ -314,8 +315,6 @@ class EnvConfig:
                 f"it cannot apply to the custom conflict_handler={self.conflict_handler!r}"
             )
         self._check_scenario()
-        from swarm_decision_env.placement import nest_capacity
-
         capacity = nest_capacity(self.arena_size)
         if self.n_robots > capacity:
             raise ValueError(

@@ -11,15 +11,15 @@ from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
 from swarm_decision_env.actions import SwarmAction, action_space
-from swarm_decision_env.arena import ZONE_NAMES
 from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.constants import OPINION_NAMES, ZONE_NAMES
 from swarm_decision_env.metrics import MetricsTracker, avoiding
 from swarm_decision_env.observation import ObservationLayout, fill_observations
+from swarm_decision_env.placement import start_poses
+from swarm_decision_env.scenarios import task_for
 from swarm_decision_env.state import StateLayout
 from swarm_decision_env.task import DecisionTask
 from swarm_decision_env.world import World
-
-_OPINION_NAMES: tuple[str | None, ...] = (None, "A", "B")
 
 
 @dataclass
@@ -166,8 +166,6 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         EzPickle.__init__(self, task=task, **kwargs)
         self.config = EnvConfig.from_kwargs(**kwargs)
         cfg = self.config
-        from swarm_decision_env.scenarios import task_for
-
         task_class = task_for(cfg) if task is None else task
         if not (isinstance(task_class, type) and issubclass(task_class, DecisionTask)):
             raise TypeError(f"task must be a DecisionTask subclass, got {task_class!r}")
@@ -255,9 +253,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         """
         if seed is not None:
             self._np_random, _ = seeding.np_random(seed)
-        from swarm_decision_env.placement import start_poses
-
-        poses = start_poses(self.config, options)
+        poses = start_poses(self.config.n_robots, self.config.arena_size, options)
         self.world = World(self.config, self._np_random, poses)
         self.task.reset(self.world, self._np_random)
         self.agents = list(self.possible_agents)
@@ -388,7 +384,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         return dict(zip(self.possible_agents, batch.observations, strict=True))
 
     def _info_dicts(self, batch: BatchStep) -> dict[str, dict[str, Any]]:
-        opinion_names = _OPINION_NAMES
+        opinion_names = OPINION_NAMES
         zone_names = ZONE_NAMES
         infos = {
             agent: {

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from swarm_decision_env.actions import OPINION_A, OPINION_B, OPINION_UNDECIDED
+from swarm_decision_env.constants import OPINION_NAMES, OPINION_UNDECIDED
 from swarm_decision_env.sensors import SENSOR_ANGLES
 
 AVOID_LENGTH = 0.10
@@ -138,7 +138,7 @@ class MetricsTracker:
     def summary(self, conflicts: np.ndarray) -> EpisodeMetrics:
         """Return the episode metrics so far."""
         converged = self.consensus != OPINION_UNDECIDED
-        name = {OPINION_A: "A", OPINION_B: "B"}.get(self.consensus)
+        name = OPINION_NAMES[self.consensus]
         return EpisodeMetrics(
             converged=converged,
             consensus=name,

@@ -28,7 +28,7 @@ import pymunk.batch as batch
 from numba import njit
 
 from swarm_decision_env.arena import WALL_THICKNESS
-from swarm_decision_env.config import ROBOT_MASS, ROBOT_RADIUS
+from swarm_decision_env.constants import ROBOT_MASS, ROBOT_RADIUS
 
 JOINT_MAX_FORCE = 1.5
 JOINT_MAX_TORQUE = 1.5

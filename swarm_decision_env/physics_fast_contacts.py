@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from swarm_decision_env.config import ROBOT_RADIUS
+from swarm_decision_env.constants import ROBOT_RADIUS
 from swarm_decision_env.physics_fast_layout import (
     _A,
     _B,

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarm_decision_env.config import ROBOT_MASS, ROBOT_RADIUS
+from swarm_decision_env.constants import ROBOT_MASS, ROBOT_RADIUS
 from swarm_decision_env.physics import ROBOT_FRICTION, ROBOT_MOMENT, WALL_FRICTION
 
 # pymunk's cpSpace defaults (cpSpaceInit): slop 0.1f and bias pow(1.0f - 0.1f, 60), the

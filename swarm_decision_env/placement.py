@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.config import ROBOT_RADIUS, EnvConfig
+from swarm_decision_env.constants import ROBOT_RADIUS
 
 MARGIN = 0.1  # distance between the placement box and the zone edges / walls
 GAP = 0.002  # minimum free distance between two robots at placement
@@ -111,12 +111,13 @@ START_OPTIONS = ("positions", "headings")
 
 
 def start_poses(
-    config: EnvConfig, options: Mapping[str, Any] | None
+    n: int, arena_size: float, options: Mapping[str, Any] | None
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """Read given start poses from the options of ``reset()``.
 
     Args:
-        config: The env config (``n_robots``, ``arena_size``).
+        n: Number of robots.
+        arena_size: Side of the arena in metres.
         options: None, or a mapping with ``"positions"`` (N, 2) in metres,
             every centre strictly inside the walls, and optionally
             ``"headings"`` (N,) in radians (default 0: facing +x, towards
@@ -139,8 +140,7 @@ def start_poses(
         if options.get("headings") is not None:
             raise ValueError("options['headings'] needs options['positions'] as well")
         return None
-    n = config.n_robots
-    half = config.arena_size / 2.0
+    half = arena_size / 2.0
     positions = _float_array(options["positions"], "positions", (n, 2))
     outside = np.flatnonzero(np.any(np.abs(positions) >= half, axis=1))
     if outside.size:

@@ -27,15 +27,13 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
+from swarm_decision_env.constants import TAG_A, TAG_B, TAG_NONE  # noqa: F401 - TAG_A, TAG_B: re-exported
 from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas, delivery_kernel
 
 BROADCAST_BYTES = 68
 STIGMERGY_BYTES = 31
 MAX_MESSAGE_BYTES = max(BROADCAST_BYTES, STIGMERGY_BYTES)
 
-TAG_NONE = 0
-TAG_A = 1
-TAG_B = 2
 
 
 class Outbox:

@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from swarm_decision_env.config import ROBOT_RADIUS, EnvConfig
+from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.constants import ROBOT_RADIUS
 
 if TYPE_CHECKING:
     from swarm_decision_env.world import World

@@ -41,9 +41,16 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.actions import OPINION_A, OPINION_B, OPINION_UNDECIDED, SwarmAction
-from swarm_decision_env.arena import ZONE_A, ZONE_B
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.constants import (
+    OPINION_A,
+    OPINION_B,
+    OPINION_UNDECIDED,
+    key_of,
+    other_site,
+    zone_of,
+)
 from swarm_decision_env.scenario_config import (
     Failure,
     SiteChange,
@@ -142,7 +149,7 @@ class ScenarioTask(DecisionTask):
         better = better_of(self.config.rho_a, self.config.rho_b)
         if better == OPINION_UNDECIDED:  # only without stubborn robots (checked by the config)
             return OPINION_UNDECIDED
-        return better if choice == "better" else OPINION_A + OPINION_B - better
+        return better if choice == "better" else other_site(better)
 
     def fill_ratios(self) -> tuple[float, float]:
         """The fill ratios in force now (after the site changes so far)."""
@@ -211,8 +218,9 @@ class ScenarioTask(DecisionTask):
         action.belief[mask] = 1.0
         action.put[mask] = put_now
         values = np.zeros(self.config.stigmergy_keys)
-        if zone - 1 < values.shape[0]:
-            values[zone - 1] = 1.0
+        key = key_of(zone)
+        if key < values.shape[0]:
+            values[key] = 1.0
         action.put_value[mask] = values
 
     def _override_failed(self, action: SwarmAction) -> None:
@@ -234,8 +242,7 @@ class ScenarioTask(DecisionTask):
         count = int(voters.sum())
         if better != OPINION_UNDECIDED:
             declared = float(np.count_nonzero(action.opinion[voters] == better)) / count
-            zone = ZONE_A if better == OPINION_A else ZONE_B
-            present = float(np.count_nonzero(world.zones()[voters] == zone)) / count
+            present = float(np.count_nonzero(world.zones()[voters] == zone_of(better))) / count
         else:
             declared = present = float("nan")
         self._declared_better.append(declared)

@@ -26,8 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
-from swarm_decision_env.arena import ZONE_NEST, Arena
-from swarm_decision_env.config import ROBOT_RADIUS
+from swarm_decision_env.arena import Arena
+from swarm_decision_env.constants import ROBOT_RADIUS, ZONE_NEST
 from swarm_decision_env.neighbors import neighbour_lists
 
 N_PROXIMITY = 8

@@ -21,9 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.actions import OPINION_UNDECIDED, SwarmAction
-from swarm_decision_env.arena import ZONE_A, ZONE_B, ZONE_NEST
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.constants import OPINION_UNDECIDED, ZONE_A, ZONE_B, ZONE_NEST
 from swarm_decision_env.metrics import MetricsTracker, consensus_of
 from swarm_decision_env.world import World
 

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.actions import OPINION_A, OPINION_B, OPINION_UNDECIDED
+from swarm_decision_env.constants import OPINION_A, OPINION_B, OPINION_UNDECIDED
 from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
 from swarm_decision_env.rendering import _BEACON, _LIGHT, _OPINION_COLOURS, _ZONE_COLOURS
 

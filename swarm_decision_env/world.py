@@ -13,7 +13,8 @@ import numpy as np
 
 from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.arena import Arena, Floor
-from swarm_decision_env.config import WHEEL_DISTANCE, EnvConfig
+from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.constants import WHEEL_DISTANCE
 from swarm_decision_env.drive import body_velocity, wheel_speeds
 from swarm_decision_env.neighbors import neighbour_lists
 from swarm_decision_env.physics import SwarmPhysics

@@ -117,3 +117,18 @@ class LearnedPolicy(SwarmPolicy):
             actions, _ = self.network.predict(ctrl.features, deterministic=self.deterministic)
             ctrl.decide(actions)
         return ctrl.act()
+
+
+def make_learned(path: str, config: str | None = None, deterministic: bool = False) -> SwarmPolicy:
+    """Build ``"learned"`` for the policy registry: a trained model file.
+
+    Declared as the entry point ``learned`` of the group
+    ``swarm_decision_env.policies`` (``pyproject.toml``), so
+    ``make("learned", path=...)`` works without importing ``training`` first.
+
+    Args:
+        path: The model file (``model.zip`` of a training run).
+        config: Its training config; by default the ``config.toml`` beside it.
+        deterministic: Act on the network's most likely action instead of sampling.
+    """
+    return LearnedPolicy(path, config=config, deterministic=deterministic)

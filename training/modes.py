@@ -40,6 +40,7 @@ from gymnasium import spaces
 
 from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines.primitives import avoid, diffusion, limit_turn, phototaxis
+from swarm_decision_env.constants import KEY_A, KEY_B, ZONE_A, ZONE_B
 from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.training.features import FeatureTracker
 
@@ -47,7 +48,6 @@ MODES = ("primitives", "goal")
 PRIMITIVE_NVEC = (3, 3, 3, 3, 2)
 GOAL_SIZE = 12
 STIG_GAIN = 0.9  # x <- x + 0.9 (belief - x), the study's aggregate update
-KEY_A, KEY_B = 0, 1
 MAX_GOAL_ANGLE = math.radians(89.0)  # limit_turn: what the shipped models learned with
 
 
@@ -177,7 +177,7 @@ class Controller:
         if first:
             known = self.layout.field(self._obs, "stig_known") > 0
             value = self.layout.field(self._obs, "stig_value")
-            for key, zone in ((KEY_A, 1), (KEY_B, 2)):
+            for key, zone in ((KEY_A, ZONE_A), (KEY_B, ZONE_B)):
                 own = means[:, zone - 1]
                 x = np.where(known[:, key], value[:, key], own)
                 action.put[:, key] = put == zone

@@ -38,8 +38,8 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
-from swarm_decision_env.actions import OPINION_A, OPINION_B, OPINION_UNDECIDED
 from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.constants import OPINION_UNDECIDED, other_site
 from swarm_decision_env.env import SwarmDecisionEnv
 from swarm_decision_env.training.features import FeatureLayout
 from swarm_decision_env.training.modes import Controller, action_space
@@ -207,7 +207,7 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
             step = self.env.step_batch(ctrl.act())
             rewards += step.rewards
             if self._better:
-                worse = OPINION_A + OPINION_B - self._better
+                worse = other_site(self._better)
                 rewards += self.reward_undecided * (step.opinion == OPINION_UNDECIDED)
                 rewards += self.reward_opinion_wrong * (step.opinion == worse)
             ctrl.observe(step.observations)

@@ -38,12 +38,15 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
 
 from swarm_decision_env.names import STRATEGY_ORDER, display_name  # noqa: E402
+from swarm_decision_env.study import map_figures, plotting  # noqa: E402
+from swarm_decision_env.study import scenario_figures as scenario_module  # noqa: E402
+from swarm_decision_env.study.map_figures import map_groups  # noqa: E402
+from swarm_decision_env.study.plotting import FORMATS, panel_grid, save  # noqa: E402
 from swarm_decision_env.study.results import MAPS, ROWS, ResultsDir  # noqa: E402
+from swarm_decision_env.study.scenario_figures import has_scenarios, scenario_figures  # noqa: E402
 
 FIGURES = "figures"
 MANIFEST = "manifest.json"
-FORMATS = ("png", "pdf")
-DPI = 100
 LOG_SPAN = 30.0  # a row whose positive values span more than this ratio gets a log axis
 METRICS = (
     ("convergence_time_s", "convergence time (s)"),
@@ -71,51 +74,6 @@ def labels_in_order(df: pd.DataFrame) -> list[str]:
     labels = list(dict.fromkeys(df["label"]))
     known = [s for s in STRATEGY_ORDER if s in labels]
     return known + sorted(s for s in labels if s not in known)
-
-
-def save(fig: Any, folder: Path, name: str, formats: Sequence[str] = FORMATS) -> list[Path]:
-    """Write ``fig`` as ``<folder>/<name>.<ext>`` for each format; close it."""
-    paths = []
-    for ext in formats:
-        p = folder / f"{name}.{ext}"
-        fig.savefig(p, dpi=DPI)
-        paths.append(p)
-    plt.close(fig)
-    return paths
-
-
-def panel_grid(
-    rows: int, cols: int, panel: tuple[float, float], margins: tuple[float, float, float, float],
-    gaps: tuple[float, float] = (0.25, 0.3), **subplot_kw: Any,
-) -> tuple[Any, np.ndarray]:
-    """A figure of rows x cols panels of a fixed size in inches, laid out once.
-
-    A fixed layout (no ``constrained`` or ``tight`` pass at save time) keeps
-    drawing fast: those passes measure every tick label again and again.
-
-    Args:
-        rows: Panel rows.
-        cols: Panel columns.
-        panel: Width and height of one panel in inches.
-        margins: Left, right, bottom, top margins in inches.
-        gaps: Horizontal and vertical gaps between panels in inches.
-        **subplot_kw: Passed to ``Figure.subplots`` (``sharex``, ``sharey``).
-
-    Returns:
-        The figure and a 2-D array of axes.
-    """
-    (pw, ph), (left, right, bottom, top), (gw, gh) = panel, margins, gaps
-    width = left + right + cols * pw + (cols - 1) * gw
-    height = bottom + top + rows * ph + (rows - 1) * gh
-    fig = plt.figure(figsize=(width, height))
-    axes = fig.subplots(
-        rows, cols, squeeze=False,
-        gridspec_kw={"left": left / width, "right": 1 - right / width,
-                     "bottom": bottom / height, "top": 1 - top / height,
-                     "wspace": gw / pw, "hspace": gh / ph},
-        **subplot_kw,
-    )  # fmt: skip
-    return fig, axes
 
 
 def axis_scale(values: Iterable[float]) -> tuple[str, dict[str, float]]:
@@ -235,7 +193,11 @@ def _draw_failures(ax: Any, fails: pd.DataFrame, color: Any, y: float, middle: f
 
 
 def source_digest(root: str | Path) -> str:
-    """Return a digest of the row and map files of a results folder (names, sizes, times)."""
+    """Return a digest of the row and map files of a results folder (names, sizes, times).
+
+    The figure modules' own sources count too, so a change of drawing code
+    draws the figures again.
+    """
     h = hashlib.sha256()
     for sub in (ROWS, MAPS):
         folder = Path(root) / sub
@@ -244,10 +206,8 @@ def source_digest(root: str | Path) -> str:
         for p in sorted(folder.iterdir()):
             st = p.stat()
             h.update(f"{sub}/{p.name} {st.st_size} {st.st_mtime_ns}\n".encode())
-    h.update(Path(__file__).read_bytes())
-    from swarm_decision_env.study import map_figures
-
-    h.update(Path(map_figures.__file__).read_bytes())
+    for module in (__file__, map_figures.__file__, scenario_module.__file__, plotting.__file__):
+        h.update(Path(module).read_bytes())  # new drawing code draws the figures again
     return h.hexdigest()[:20]
 
 
@@ -281,8 +241,6 @@ def _fork_pool(workers: int, root: Path) -> Any:
 
 
 def _map_figure(kind: str, *args: Any) -> list[Path]:
-    from swarm_decision_env.study import map_figures
-
     draw = map_figures.stagnation_figure if kind == "stagnation" else map_figures.movement_figure
     paths: list[Path] = draw(*args)
     return paths
@@ -304,9 +262,6 @@ def plot(
         The paths written, Fig. 3 first, then each (label, R)'s maps, then
         the scenario figures.
     """
-    from swarm_decision_env.study.map_figures import map_groups
-    from swarm_decision_env.study.scenario_figures import has_scenarios, scenario_figures
-
     root = Path(root)
     pool = _fork_pool(workers, root)
     try:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from swarm_decision_env.config import TICKS_PER_SECOND
+from swarm_decision_env.constants import TICKS_PER_SECOND
 
 HB, STIG, DOL = "honey_bee", "stigmergy", "division_of_labor"
 HOLDS, FAILS, NO_DATA = "holds", "does not hold", "not enough data"

@@ -36,13 +36,13 @@ from matplotlib.colors import LogNorm
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import FuncFormatter, NullFormatter
 
+from swarm_decision_env.constants import TICKS_PER_SECOND
 from swarm_decision_env.names import display_name
-from swarm_decision_env.study.figures import FORMATS, save
 from swarm_decision_env.study.maps import aggregate, load_maps
+from swarm_decision_env.study.plotting import FORMATS, save
 from swarm_decision_env.study.results import ResultsDir
 
 LOG_DECADES = 3.0  # the colour scales span at most this many decades below their maximum
-TICKS_PER_SECOND = 10
 PANEL_IN = 2.1  # panel side in inches
 CAP_CELLS = 1.5  # quiver arrows longer than this many cells are drawn at this length
 _ZONE_NAMES = {"a": "zone A", "b": "zone B", "nest": "the nest"}

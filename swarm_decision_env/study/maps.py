@@ -34,8 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.actions import OPINION_A, OPINION_B
-from swarm_decision_env.arena import ZONE_A, ZONE_B, ZONE_NEST
+from swarm_decision_env.constants import OPINION_A, OPINION_B, ZONE_A, ZONE_B, ZONE_NEST
 from swarm_decision_env.env import BatchStep
 
 MAX_BLOCKS = 512

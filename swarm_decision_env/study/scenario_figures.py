@@ -26,11 +26,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from swarm_decision_env.config import TICKS_PER_SECOND
+from swarm_decision_env.constants import TICKS_PER_SECOND
 from swarm_decision_env.names import STRATEGY_ORDER, display_name
 from swarm_decision_env.scenario_config import site_schedule
-from swarm_decision_env.study.figures import FORMATS, panel_grid, save
 from swarm_decision_env.study.findings import prepare
+from swarm_decision_env.study.plotting import FORMATS, panel_grid, save
 
 VARIANTS = ("stubborn", "swap", "crash")
 _COLOURS = {"honey_bee": "tab:orange", "stigmergy": "tab:green", "division_of_labor": "tab:blue"}

@@ -2,24 +2,22 @@
 
 The small engine behind ``swarm-decision compare`` and the benchmark tables:
 each :class:`EpisodeSpec` is one ``run_episode`` call; :func:`run_many` farms
-them out to ``workers`` processes (``concurrent.futures``) and yields the
-results as they finish. Before any timed episode the kernels are compiled
+them out to ``workers`` processes through the package's one episode runner
+(:func:`swarm_decision_env.episode_runner.run_jobs`) and returns the results
+in the order they finished. Before any timed episode the kernels are compiled
 or loaded once (:mod:`~swarm_decision_env.baselines.warmup`), so that the
 results' ``wall_time_s`` holds no compile time.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
-from concurrent.futures import as_completed
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from tqdm import tqdm
-
 from swarm_decision_env.baselines.evaluate import EpisodeResult, run_episode
 from swarm_decision_env.baselines.warmup import distinct, warm_up, warm_worker
-from swarm_decision_env.workers import kill_workers, process_pool
+from swarm_decision_env.episode_runner import run_jobs
 
 
 @dataclass(frozen=True)
@@ -52,8 +50,11 @@ def run_many(
     progress: bool = True,
     desc: str = "episodes",
     warm: bool = True,
-) -> Iterator[tuple[EpisodeSpec, EpisodeResult]]:
-    """Run every spec, ``workers`` at a time; yield (spec, result) as each finishes.
+) -> list[tuple[EpisodeSpec, EpisodeResult]]:
+    """Run every spec, ``workers`` at a time; return (spec, result) in the order they finished.
+
+    The pool is :func:`swarm_decision_env.episode_runner.run_jobs`, the one
+    that ``sweep`` and ``train-compare`` use.
 
     Args:
         specs: The episodes.
@@ -66,39 +67,22 @@ def run_many(
     Raises:
         ValueError: If ``workers`` < 1.
         Exception: The first error an episode raised; the episodes not started
-            yet are cancelled (also when the caller stops iterating early).
+            yet are cancelled and those in flight ended at once.
     """
-    if workers < 1:
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers={workers!r} is out of range: allowed >= 1")
     settings = distinct((s.policy, s.policy_params, s.env_kwargs) for s in specs) if warm else []
     if settings:
         warm_up(settings)
-    bar = tqdm(total=len(specs), desc=desc, disable=not progress, unit="ep")
-    try:
-        if workers == 1:
-            for spec in specs:
-                result = run_spec(spec)
-                bar.update()
-                yield spec, result
-            return
-        workers = max(1, min(workers, len(specs)))
-        initargs: tuple[Any, ...] = (settings,) if settings else ()
-        pool = process_pool(
-            workers, initializer=warm_worker if settings else None, initargs=initargs
-        )  # workers die with this process and ignore Ctrl-C
-        finished = False
-        try:
-            futures = {pool.submit(run_spec, spec): spec for spec in specs}
-            for future in as_completed(futures):
-                bar.update()
-                yield futures[future], future.result()
-            finished = True
-        finally:
-            if finished:
-                pool.shutdown(wait=True)
-            else:
-                # An episode that raised, Ctrl-C or a caller that stops iterating:
-                # cancel the episodes not started and end those in flight at once.
-                kill_workers(pool)
-    finally:
-        bar.close()
+    done: list[tuple[EpisodeSpec, EpisodeResult]] = []
+    run_jobs(
+        run_spec,
+        specs,
+        lambda spec, result: done.append((spec, result)),
+        workers=workers,
+        progress=progress,
+        desc=desc,
+        initializer=warm_worker if settings else None,
+        initargs=(settings,) if settings else (),
+    )
+    return done

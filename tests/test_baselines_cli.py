@@ -128,6 +128,7 @@ def test_run_many_cancels_the_episodes_not_started_when_one_raises(
     import time
     from concurrent.futures import ThreadPoolExecutor
 
+    from swarm_decision_env import episode_runner
     from swarm_decision_env.baselines import parallel
 
     calls: list[int] = []
@@ -141,10 +142,10 @@ def test_run_many_cancels_the_episodes_not_started_when_one_raises(
         time.sleep(0.05)
         return object()
 
-    def thread_pool(workers: int, initializer=None, initargs=()) -> ThreadPoolExecutor:  # noqa: ANN001
+    def thread_pool(workers: int, mp_context=None, initializer=None, initargs=()) -> ThreadPoolExecutor:  # noqa: ANN001, E501
         return ThreadPoolExecutor(workers, initializer=initializer, initargs=initargs)
 
-    monkeypatch.setattr(parallel, "process_pool", thread_pool)
+    monkeypatch.setattr(episode_runner, "process_pool", thread_pool)
     monkeypatch.setattr(parallel, "run_spec", fake_run_spec)
     specs = [parallel.EpisodeSpec("random", seed=s) for s in range(40)]
     with pytest.raises(RuntimeError, match="episode 0 failed"):

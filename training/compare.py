@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from swarm_decision_env.baselines import run_episode
-from swarm_decision_env.workers import kill_workers, process_pool
+from swarm_decision_env.episode_runner import run_jobs
 
 
 def _episode(job: tuple[str, dict[str, Any], int, dict[str, Any]]) -> dict[str, Any]:
@@ -49,27 +49,20 @@ def evaluate(
         log: Append each row as a JSON line to this file as it finishes.
     """
     jobs = [(label, spec, s, dict(env_kwargs)) for label, spec in policies.items() for s in seeds]
-    rows: list[dict[str, Any]] = []
+    rows: dict[int, dict[str, Any]] = {}
 
-    def keep(row: dict[str, Any]) -> None:
-        rows.append(row)
-        if log is not None:
+    def keep(job: tuple[int, Any], row: dict[str, Any]) -> None:
+        rows[job[0]] = row
+        if log is not None:  # as each finishes, so a killed run keeps what it did
             with open(log, "a") as f:
                 f.write(json.dumps(row, default=str) + "\n")
 
-    if workers <= 1:
-        for job in jobs:
-            keep(_episode(job))
-    else:
-        pool = process_pool(workers)  # workers die with this process and ignore Ctrl-C
-        try:
-            for row in pool.map(_episode, jobs):
-                keep(row)
-        except BaseException:
-            kill_workers(pool)  # Ctrl-C or an episode that raised: do not wait for the rest
-            raise
-        pool.shutdown(wait=True)
-    return rows
+    run_jobs(_numbered, list(enumerate(jobs)), keep, workers=max(1, workers))
+    return [rows[i] for i in sorted(rows)]  # in job order: policy by policy, seed by seed
+
+
+def _numbered(job: tuple[int, tuple[str, dict[str, Any], int, dict[str, Any]]]) -> dict[str, Any]:
+    return _episode(job[1])
 
 
 def _mean_std(values: list[float]) -> str:

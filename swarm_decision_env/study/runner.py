@@ -8,34 +8,30 @@ A sweep dies cleanly: the local workers die with the driver (even a
 ``SIGKILL``ed one, see :mod:`swarm_decision_env.workers`); on Ctrl-C or a dead
 worker the rows already back are written, the episodes in flight are
 abandoned at once and the exception goes on to the caller; a Ray address
-that does not answer fails within :data:`RAY_CONNECT_TIMEOUT_S` seconds.
+that does not answer fails within
+:data:`swarm_decision_env.episode_runner.RAY_CONNECT_TIMEOUT_S` seconds. The
+pool, Ray and the progress bar are :func:`swarm_decision_env.episode_runner.run_jobs`,
+shared with ``compare`` and ``train-compare``.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import socket
-import threading
 import time
 import traceback
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
+from functools import partial
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
 from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.episode_runner import BACKENDS, run_jobs
 from swarm_decision_env.scenario_metrics import scenario_row
 from swarm_decision_env.study.results import ResultsDir, metric_columns
 from swarm_decision_env.study.spec import MapSpec, SweepSpec, Task, import_modules
-from swarm_decision_env.workers import kill_workers, process_pool
-
-BACKENDS = ("process", "ray")
-RAY_CONNECT_TIMEOUT_S = 30.0  # an --address that does not answer fails within this
 
 
 @dataclass
@@ -117,127 +113,6 @@ def run_task(
     return row, recorder.result() if recorder is not None else None
 
 
-Sink = Callable[[dict[str, Any], "dict[str, Any] | None"], None]
-
-
-def _process_results(
-    tasks: list[Task], maps: MapSpec, workers: int, imports: Sequence[str], sink: Sink
-) -> None:
-    """Run ``tasks`` on a local pool, handing each result to ``sink`` as it comes.
-
-    On any interruption (Ctrl-C, a dead worker, an error in ``sink``) the
-    episodes not started are cancelled, every result already back is handed
-    to ``sink``, and the workers are killed: nothing waits for an episode in
-    flight, and nothing finished is lost.
-    """
-    pool = process_pool(workers, mp_context=get_context("spawn"))
-    todo = iter(tasks)
-    running: set[Future[Any]] = set()
-    finished: list[Future[Any]] = []  # back from a worker, not yet handed to sink
-    try:
-        for task in todo:
-            running.add(pool.submit(run_task, task, maps, imports))
-            if len(running) >= 2 * workers:
-                break
-        while running or finished:
-            if not finished:
-                done, running = wait(running, return_when=FIRST_COMPLETED)
-                finished.extend(done)
-            fut = finished[0]
-            sink(*fut.result())
-            finished.pop(0)
-            nxt = next(todo, None)
-            if nxt is not None:
-                running.add(pool.submit(run_task, nxt, maps, imports))
-        pool.shutdown(wait=True)
-    except BaseException:
-        for fut in running:
-            fut.cancel()
-        try:
-            for fut in [*finished, *(f for f in running if f.done())]:
-                if not fut.cancelled() and fut.exception() is None:
-                    sink(*fut.result())
-        finally:
-            kill_workers(pool)
-        raise
-
-
-def _check_address(address: str, timeout: float) -> None:
-    """Fail fast, naming the reason, if nothing listens at a Ray ``host:port``."""
-    target = address.removeprefix("ray://")
-    host, sep, port = target.rpartition(":")
-    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
-        raise ValueError(
-            f"Ray address {address!r} is not 'auto' or host:port (e.g. 10.0.0.5:6379, "
-            "ray://10.0.0.5:10001)"
-        )
-    try:
-        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
-            pass
-    except OSError as exc:
-        raise ValueError(
-            f"Ray address {address!r} does not answer ({exc or type(exc).__name__}); "
-            "start the cluster there or fix --address"
-        ) from None
-
-
-def _connect_ray(address: str | None, workers: int) -> None:
-    import ray
-
-    if not address:
-        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-        return
-    if address != "auto":
-        _check_address(address, min(5.0, RAY_CONNECT_TIMEOUT_S))
-    # Something listens but may not be Ray: ray.init would retry for ever, so it
-    # runs in a daemon thread that this process does not wait for past the limit.
-    failure: list[BaseException] = []
-
-    def connect() -> None:
-        try:
-            ray.init(address=address, include_dashboard=False, log_to_driver=False)
-        except BaseException as exc:  # noqa: BLE001 - handed to the caller
-            failure.append(exc)
-
-    thread = threading.Thread(target=connect, name="ray-connect", daemon=True)
-    thread.start()
-    thread.join(RAY_CONNECT_TIMEOUT_S)
-    if thread.is_alive():
-        raise ValueError(
-            f"Ray address {address!r} did not answer as a Ray cluster within "
-            f"{RAY_CONNECT_TIMEOUT_S:.0f} s; start the cluster there or fix --address"
-        )
-    if failure:
-        raise ValueError(f"cannot connect to Ray at {address!r}: {failure[0]}") from failure[0]
-
-
-def _ray_results(
-    tasks: list[Task], maps: MapSpec, workers: int, address: str | None,
-    imports: Sequence[str], sink: Sink,
-) -> None:  # fmt: skip
-    import ray
-
-    started = False
-    if not ray.is_initialized():
-        _connect_ray(address, workers)
-        started = True
-    pending: list[Any] = []
-    try:
-        remote = ray.remote(num_cpus=1)(run_task)
-        pending = [remote.remote(t, maps, list(imports)) for t in tasks]
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            for ref in done:
-                sink(*ray.get(ref))
-    except BaseException:
-        for ref in pending:  # the episodes in flight are abandoned, not awaited
-            ray.cancel(ref, force=True)
-        raise
-    finally:
-        if started:
-            ray.shutdown()
-
-
 def pending_tasks(spec: SweepSpec, results: ResultsDir, retry_errors: bool = False) -> list[Task]:
     """Return the tasks of ``spec`` that the results folder does not hold yet.
 
@@ -293,7 +168,7 @@ def run_sweep(
         raise ValueError(f"unknown backend {backend!r}; choose one of {list(BACKENDS)}")
     if backend == "ray":
         try:
-            import ray  # noqa: F401
+            import ray  # noqa: F401 - checked before anything runs
         except ImportError as exc:
             raise ValueError(
                 "the ray backend needs ray: pip install 'swarm-decision-env[distributed]'"
@@ -309,7 +184,6 @@ def run_sweep(
     start = time.perf_counter()
     counts = {"ran": 0, "errors": 0, "robot_ticks": 0}
     if todo:
-        bar = tqdm(total=len(todo), desc=f"sweep {spec.name}", unit="ep", disable=not progress)
 
         def sink(row: dict[str, Any], maps: dict[str, Any] | None) -> None:
             if maps is not None:
@@ -322,20 +196,20 @@ def run_sweep(
                 counts["errors"] += 1
             else:
                 counts["robot_ticks"] += int(row["ticks"]) * int(row["n_robots"])
-            bar.update(1)
             if on_row is not None:
                 on_row(row)
 
-        try:
-            if backend == "ray":
-                _ray_results(todo, spec.maps, workers, address, spec.imports, sink)
-            elif workers == 1:  # in this process: no start-up cost, debuggers work
-                for t in todo:
-                    sink(*run_task(t, spec.maps, spec.imports))
-            else:
-                _process_results(todo, spec.maps, workers, spec.imports, sink)
-        finally:
-            bar.close()
+        run_jobs(
+            partial(run_task, maps=spec.maps, imports=tuple(spec.imports)),
+            todo,
+            lambda _task, result: sink(*result),
+            workers=workers,
+            backend=backend,
+            address=address,
+            progress=progress,
+            desc=f"sweep {spec.name}",
+            mp_context=get_context("spawn"),
+        )
     ran, errors, robot_ticks = counts["ran"], counts["errors"], counts["robot_ticks"]
     return SweepSummary(
         total=len(tasks),

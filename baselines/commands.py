@@ -32,11 +32,11 @@ import numpy as np
 from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
 from swarm_decision_env.cli import add_command
 from swarm_decision_env.cli_values import parse_sets
+from swarm_decision_env.constants import STRATEGIES, STUDY_SIZES
 
-STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
 # The study's swarm sizes: Division of Labor uses multiples of 3 of about the same density.
-HB_SIZES = (2, 4, 6, 10, 20, 40, 60, 80, 100, 120, 150)
-DOL_SIZES = (3, 6, 9, 12, 24, 36, 60, 81, 99, 120, 150)
+HB_SIZES = STUDY_SIZES["honey_bee"]
+DOL_SIZES = STUDY_SIZES["division_of_labor"]
 VIDEO_SUFFIXES = (".gif", ".mp4")
 NEEDS_PARAMS = ("learned",)  # registered policies that cannot be built without keywords
 

@@ -43,12 +43,10 @@ from swarm_decision_env.baselines.zone_cycle import (
     ZONE_B,
     ZONE_NEST,
     ZoneCyclePolicy,
-    check_bool,
-    check_int,
-    check_range,
 )
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.validation import check_bool, check_float, check_int
 
 STATE_NAMES = ("GO_TO_ZONE", "SAMPLE", "NETWORK")
 
@@ -100,7 +98,7 @@ class DivisionOfLabor(ZoneCyclePolicy):
         max_goal_angle_deg: float | None = None,
         creep_speed: float = 0.1,
     ) -> None:
-        check_range("weight", weight, 0.0, 1.0)
+        check_float("weight", weight, 0.0, 1.0)
         check_int("networker_read_every", networker_read_every, 1)
         check_bool("first_put_zero", first_put_zero)
         check_bool("networker_tie_reset", networker_tie_reset)

@@ -29,8 +29,8 @@ import math
 
 from swarm_decision_env.baselines.kernels import MODE_HONEY_BEE
 from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
-from swarm_decision_env.baselines.zone_cycle import check_range
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
+from swarm_decision_env.validation import check_float
 
 
 class HoneyBee(TravelCyclePolicy):
@@ -72,8 +72,8 @@ class HoneyBee(TravelCyclePolicy):
         max_goal_angle_deg: float | None = None,
         creep_speed: float = 0.1,
     ) -> None:
-        check_range("wait_per_belief", wait_per_belief, 0.0, 1e6)
-        check_range("listen_fraction", listen_fraction, 0.0, 1.0)
+        check_float("wait_per_belief", wait_per_belief, 0.0, 1e6)
+        check_float("listen_fraction", listen_fraction, 0.0, 1.0)
         self.wait_per_belief = float(wait_per_belief)
         self.listen_fraction = float(listen_fraction)
         # The script's int(40 b): 100 * 0.4 rounded so that float noise cannot shift it.

@@ -26,8 +26,8 @@ import math
 
 from swarm_decision_env.baselines.kernels import MODE_STIGMERGY
 from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
-from swarm_decision_env.baselines.zone_cycle import check_bool, check_int, check_range
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
+from swarm_decision_env.validation import check_bool, check_float, check_int
 
 
 class Stigmergy(TravelCyclePolicy):
@@ -76,7 +76,7 @@ class Stigmergy(TravelCyclePolicy):
                 f"update_tick={update_tick!r} is out of range: "
                 f"allowed [0, wait_ticks - 1 = {wait_ticks - 1}]"
             )
-        check_range("weight", weight, 0.0, 1.0)
+        check_float("weight", weight, 0.0, 1.0)
         check_bool("tie_leaves_no_group", tie_leaves_no_group)
         self.wait_ticks_fixed = wait_ticks
         self.update_tick = update_tick

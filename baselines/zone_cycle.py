@@ -25,6 +25,7 @@ from swarm_decision_env.baselines.policy import SwarmPolicy
 from swarm_decision_env.constants import KEY_A, KEY_B, ZONE_A, ZONE_B, ZONE_NEST  # noqa: F401 - re-exported
 from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.validation import check_float, check_int
 
 
 class ZoneCyclePolicy(SwarmPolicy):
@@ -79,9 +80,9 @@ class ZoneCyclePolicy(SwarmPolicy):
             ("avoidance_speed", avoidance_speed),
             ("creep_speed", creep_speed),
         ):
-            check_fraction(name, value)
-        check_range("avoid_length", avoid_length, 0.0, 1.0)
-        check_range("avoid_angle_deg", avoid_angle_deg, 0.0, 180.0)
+            check_float(name, value, 0.0, 1.0, low_open=True)
+        check_float("avoid_length", avoid_length, 0.0, 1.0)
+        check_float("avoid_angle_deg", avoid_angle_deg, 0.0, 180.0)
         self.samples = samples
         self.diffusion_speed = float(diffusion_speed)
         self.taxis_speed = float(taxis_speed)
@@ -94,7 +95,7 @@ class ZoneCyclePolicy(SwarmPolicy):
             else math.radians(avoid_angle_deg)
         )
         if max_goal_angle_deg is not None:
-            check_range("max_goal_angle_deg", max_goal_angle_deg, 0.0, 180.0)
+            check_float("max_goal_angle_deg", max_goal_angle_deg, 0.0, 180.0)
         self.max_goal_angle_deg = max_goal_angle_deg
         self._allocate(0)
 
@@ -186,32 +187,3 @@ class ZoneCyclePolicy(SwarmPolicy):
             action.broadcast, action.put, action.get, action.opinion, self.last_avoiding,
         )  # fmt: skip
         return action
-
-
-def check_int(name: str, value: object, low: int) -> None:
-    """Raise TypeError / ValueError naming ``name`` unless it is an int >= ``low``."""
-    if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__} {value!r}")
-    if value < low:
-        raise ValueError(f"{name}={value!r} is out of range: allowed >= {low}")
-
-
-def check_bool(name: str, value: object) -> None:
-    """Raise TypeError naming ``name`` unless it is a bool (a string "False" is not)."""
-    if not isinstance(value, bool | np.bool_):
-        raise TypeError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
-
-
-def check_range(name: str, value: object, low: float, high: float) -> None:
-    """Raise TypeError / ValueError naming ``name`` unless it is a number in [low, high]."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
-    if not (low <= float(value) <= high):
-        raise ValueError(f"{name}={value!r} is out of range: allowed [{low}, {high}]")
-
-
-def check_fraction(name: str, value: object) -> None:
-    """Raise TypeError / ValueError naming ``name`` unless it is a number in (0, 1]."""
-    check_range(name, value, 0.0, 1.0)
-    if float(value) == 0.0:  # type: ignore[arg-type]
-        raise ValueError(f"{name}={value!r} is out of range: allowed (0, 1]")

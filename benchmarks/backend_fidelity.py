@@ -30,8 +30,8 @@ from typing import Any
 import numpy as np
 
 from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
+from swarm_decision_env.constants import STRATEGIES
 
-STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
 BACKENDS = ("pymunk", "fast")
 METRICS = {
     "convergence_time_s": "convergence time (s)",

@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from swarm_decision_env.baselines import run_episode
+from swarm_decision_env.constants import STRATEGIES
 
-STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
 METRICS = ("convergence_time_s", "collision_time_per_robot_s", "conflicts_per_robot")
 
 

@@ -30,6 +30,13 @@ from swarm_decision_env.constants import (  # noqa: F401 - the robot constants, 
 from swarm_decision_env.placement import nest_capacity
 from swarm_decision_env.quirks import resolve_quirks
 from swarm_decision_env.radio import MAX_MESSAGE_BYTES
+from swarm_decision_env.validation import (
+    as_float,
+    check_bool,
+    check_choice,
+    check_float,
+    check_int,
+)
 
 FLOOR_MODELS = ("bernoulli", "tiles")
 PLACEMENTS = ("uniform", "normal")
@@ -39,55 +46,6 @@ PHYSICS_BACKENDS = ("pymunk", "fast")
 
 MAX_TILES_PER_SIDE = 4096  # floor="tiles": the grid is at most 4096 x 4096 tiles
 MAX_CYCLES = 2**31 - 1  # ticks (about 6.8 simulated years); results store int64 columns
-
-
-def _check_int(name: str, value: Any, low: int, high: int | None = None) -> None:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__} {value!r}")
-    if value < low or (high is not None and value > high):
-        allowed = f"[{low}, {high}]" if high is not None else f">= {low}"
-        raise ValueError(f"{name}={value!r} is out of range: allowed {allowed}")
-
-
-def _as_float(name: str, value: int) -> float:
-    # An int given for a float keyword becomes that float, once, here: kernels
-    # typed for float64 would otherwise see an int64 (radius squared overflows).
-    try:
-        return float(value)
-    except OverflowError:
-        shown = f"an int of {len(str(abs(value)))} digits"
-        raise ValueError(f"{name}={shown} is out of range: too large for a float") from None
-
-
-def _check_float(
-    name: str,
-    value: Any,
-    low: float,
-    high: float = math.inf,
-    *,
-    low_open: bool = False,
-    high_open: bool = False,
-) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(f"{name}={value!r} must be finite")
-    too_low = value <= low if low_open else value < low
-    too_high = value >= high if high_open else value > high
-    if too_low or too_high:
-        left = "(" if low_open else "["
-        right = ")" if high_open or high == math.inf else "]"
-        raise ValueError(f"{name}={value!r} is out of range: allowed {left}{low}, {high}{right}")
-
-
-def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> None:
-    if value not in choices:
-        raise ValueError(f"{name}={value!r} is not allowed: choose one of {list(choices)}")
-
-
-def _check_bool(name: str, value: Any) -> None:
-    if not isinstance(value, bool):
-        raise TypeError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
 
 
 def _check_conflict_handler(handler: Any) -> None:
@@ -248,25 +206,25 @@ class EnvConfig:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if str(f.type) == "float" and isinstance(value, int) and not isinstance(value, bool):
-                object.__setattr__(self, f.name, _as_float(f.name, value))
-        _check_int("n_robots", self.n_robots, 1)
-        _check_float("comm_range", self.comm_range, 0.0)
-        _check_float("rho_a", self.rho_a, 0.0, 1.0)
-        _check_float("rho_b", self.rho_b, 0.0, 1.0)
-        _check_choice("floor", self.floor, FLOOR_MODELS)
-        _check_float("tile_size", self.tile_size, 0.0, 1.0, low_open=True)
-        _check_choice("placement", self.placement, PLACEMENTS)
-        _check_float("placement_std", self.placement_std, 0.0, 2.0, low_open=True)
-        _check_int("packet_bytes", self.packet_bytes, MAX_MESSAGE_BYTES, 65_535)
-        _check_float("packet_loss", self.packet_loss, 0.0, 1.0, high_open=True)
-        _check_int("max_cycles", self.max_cycles, 1, MAX_CYCLES)
-        _check_int("physics_substeps", self.physics_substeps, 1, 100)
-        _check_choice("physics", self.physics, PHYSICS_BACKENDS)
-        _check_float("max_speed", self.max_speed, 0.0, 2.0, low_open=True)
-        _check_float("arena_size", self.arena_size, 2.0, 100.0)
+                object.__setattr__(self, f.name, as_float(f.name, value))
+        check_int("n_robots", self.n_robots, 1)
+        check_float("comm_range", self.comm_range, 0.0)
+        check_float("rho_a", self.rho_a, 0.0, 1.0)
+        check_float("rho_b", self.rho_b, 0.0, 1.0)
+        check_choice("floor", self.floor, FLOOR_MODELS)
+        check_float("tile_size", self.tile_size, 0.0, 1.0, low_open=True)
+        check_choice("placement", self.placement, PLACEMENTS)
+        check_float("placement_std", self.placement_std, 0.0, 2.0, low_open=True)
+        check_int("packet_bytes", self.packet_bytes, MAX_MESSAGE_BYTES, 65_535)
+        check_float("packet_loss", self.packet_loss, 0.0, 1.0, high_open=True)
+        check_int("max_cycles", self.max_cycles, 1, MAX_CYCLES)
+        check_int("physics_substeps", self.physics_substeps, 1, 100)
+        check_choice("physics", self.physics, PHYSICS_BACKENDS)
+        check_float("max_speed", self.max_speed, 0.0, 2.0, low_open=True)
+        check_float("arena_size", self.arena_size, 2.0, 100.0)
         # A range beyond the arena's diagonal reaches every robot already: rejected,
         # not clamped, so that a table never shows a range that did not apply.
-        _check_float("comm_range", self.comm_range, 0.0, self.arena_size * math.sqrt(2.0))
+        check_float("comm_range", self.comm_range, 0.0, self.arena_size * math.sqrt(2.0))
         if (
             self.floor == "tiles"
             and math.ceil(self.arena_size / self.tile_size) > MAX_TILES_PER_SIDE
@@ -278,9 +236,9 @@ class EnvConfig:
                 f"{self.arena_size} m arena: allowed [{low:.6g}, 1.0] (at most "
                 f"{MAX_TILES_PER_SIDE} tiles per side)"
             )
-        _check_int("stigmergy_keys", self.stigmergy_keys, 1, 16)
+        check_int("stigmergy_keys", self.stigmergy_keys, 1, 16)
         if isinstance(self.conflict_handler, str):
-            _check_choice("conflict_handler", self.conflict_handler, CONFLICT_HANDLERS)
+            check_choice("conflict_handler", self.conflict_handler, CONFLICT_HANDLERS)
         else:
             _check_conflict_handler(self.conflict_handler)
         for name in (
@@ -291,11 +249,11 @@ class EnvConfig:
             "reward_conflict",
             "reward_radio_byte",
         ):
-            _check_float(name, getattr(self, name), -math.inf)
-        _check_bool("privileged_observations", self.privileged_observations)
+            check_float(name, getattr(self, name), -math.inf)
+        check_bool("privileged_observations", self.privileged_observations)
         if self.render_mode is not None:
-            _check_choice("render_mode", self.render_mode, RENDER_MODES)
-        _check_bool("render_radio_links", self.render_radio_links)
+            check_choice("render_mode", self.render_mode, RENDER_MODES)
+        check_bool("render_radio_links", self.render_radio_links)
         if isinstance(self.quirks, str):  # "a+b": the form a sweep file's axis can hold
             names = tuple(q for q in self.quirks.split("+") if q)
             object.__setattr__(self, "quirks", names)
@@ -331,9 +289,9 @@ class EnvConfig:
         object.__setattr__(self, "site_changes", changes)
         failures = sc.canonical_failures(self.failures, self.max_cycles, tps)
         object.__setattr__(self, "failures", failures)
-        _check_float("stubborn_share", self.stubborn_share, 0.0, 1.0, high_open=True)
-        _check_choice("stubborn_opinion", self.stubborn_opinion, sc.STUBBORN_OPINIONS)
-        _check_int("stubborn_put_period", self.stubborn_put_period, 1, sc.MAX_PUT_PERIOD)
+        check_float("stubborn_share", self.stubborn_share, 0.0, 1.0, high_open=True)
+        check_choice("stubborn_opinion", self.stubborn_opinion, sc.STUBBORN_OPINIONS)
+        check_int("stubborn_put_period", self.stubborn_put_period, 1, sc.MAX_PUT_PERIOD)
         sc.check_scenario(
             self.n_robots, self.rho_a, self.rho_b, failures, self.stubborn_share,
             self.stubborn_opinion, tps,

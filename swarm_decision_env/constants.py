@@ -58,6 +58,19 @@ ZONE_NAMES: tuple[str, ...] = ("nest", "A", "B")  # indexed by Zone
 OPINION_NAMES: tuple[str | None, ...] = (None, "A", "B")  # indexed by Opinion
 
 
+# The study's three strategies (registry names, in the study's order), and the swarm
+# sizes and radio ranges of its grid (Honey Bee and Stigmergy share their sizes).
+STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
+TRAVEL_SIZES = (2, 4, 6, 10, 20, 40, 60, 80, 100, 120, 150)
+DOL_SIZES = (3, 6, 9, 12, 24, 36, 60, 81, 99, 120, 150)
+STUDY_SIZES: dict[str, tuple[int, ...]] = {
+    "honey_bee": TRAVEL_SIZES,
+    "stigmergy": TRAVEL_SIZES,
+    "division_of_labor": DOL_SIZES,
+}
+STUDY_RANGES = (0.4, 0.8, 1.2)
+
+
 def opinion_of(zone: int) -> Opinion:
     """The opinion that declares ``zone``: A for A, B for B, UNDECIDED for the nest."""
     return Opinion(int(Zone(zone)))

@@ -7,7 +7,9 @@ study's names ("Honey Bee"). A label the study does not know (a sweep's own
 
 from __future__ import annotations
 
-STRATEGY_ORDER = ("honey_bee", "stigmergy", "division_of_labor")
+from swarm_decision_env.constants import STRATEGIES
+
+STRATEGY_ORDER = STRATEGIES  # the study's order, the one tables and figures follow
 DISPLAY_NAMES = {
     "honey_bee": "Honey Bee",
     "stigmergy": "Stigmergy",

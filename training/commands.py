@@ -12,8 +12,9 @@ from typing import Any
 
 from swarm_decision_env.cli import add_command
 from swarm_decision_env.cli_values import parse_sets
+from swarm_decision_env.constants import STRATEGIES
 
-BASELINES = ("honey_bee", "stigmergy", "division_of_labor", "random")
+BASELINES = (*STRATEGIES, "random")
 
 
 def register(subparsers: Any) -> None:

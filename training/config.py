@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.validation import check_int
 
 try:
     import tomllib
@@ -95,12 +96,11 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         """Validate the sections (unknown keys are errors, not ignored)."""
-        for name in ("seed", "total_timesteps", "copies", "checkpoint_every", "torch_threads"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"{name}={value!r} must be an int >= 0")
-        if self.copies < 1 or self.torch_threads < 1 or self.total_timesteps < 1:
-            raise ValueError("copies, torch_threads and total_timesteps must be >= 1")
+        for name, low in (
+            ("seed", 0), ("total_timesteps", 1), ("copies", 1), ("checkpoint_every", 0),
+            ("torch_threads", 1),
+        ):  # fmt: skip
+            check_int(name, getattr(self, name), low, type_error=ValueError)
         for section, allowed in (("ppo", PPO_DEFAULTS), ("wrapper", WRAPPER_DEFAULTS)):
             unknown = sorted(set(getattr(self, section)) - set(allowed))
             if unknown:

@@ -43,6 +43,7 @@ from swarm_decision_env.baselines.primitives import avoid, diffusion, limit_turn
 from swarm_decision_env.constants import KEY_A, KEY_B, ZONE_A, ZONE_B
 from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.training.features import FeatureTracker
+from swarm_decision_env.validation import check_int
 
 MODES = ("primitives", "goal")
 PRIMITIVE_NVEC = (3, 3, 3, 3, 2)
@@ -80,10 +81,7 @@ class Controller:
         avoidance: bool = True,
     ) -> None:  # fmt: skip
         action_space(mode)  # validates the mode
-        if isinstance(decision_period, bool) or not isinstance(decision_period, int):
-            raise TypeError(f"decision_period must be an int, got {decision_period!r}")
-        if decision_period < 1:
-            raise ValueError(f"decision_period={decision_period} is out of range: allowed >= 1")
+        check_int("decision_period", decision_period, 1)
         self.mode = mode
         self.decision_period = decision_period
         self.samples = samples

@@ -43,6 +43,7 @@ from swarm_decision_env.constants import OPINION_UNDECIDED, other_site
 from swarm_decision_env.env import SwarmDecisionEnv
 from swarm_decision_env.training.features import FeatureLayout
 from swarm_decision_env.training.modes import Controller, action_space
+from swarm_decision_env.validation import check_float
 
 
 def _check_pairs(rho_pairs: Sequence[Sequence[float]] | None) -> list[tuple[float, float]] | None:
@@ -118,12 +119,8 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
             avoidance=avoidance, reward_undecided=reward_undecided,
             reward_opinion_wrong=reward_opinion_wrong, rho_pairs=rho_pairs, **env_kwargs,
         )  # fmt: skip
-        for name, value in (
-            ("reward_undecided", reward_undecided),
-            ("reward_opinion_wrong", reward_opinion_wrong),
-        ):
-            if not math.isfinite(value):
-                raise ValueError(f"{name}={value!r} must be finite")
+        check_float("reward_undecided", reward_undecided, -math.inf)
+        check_float("reward_opinion_wrong", reward_opinion_wrong, -math.inf)
         given = _given_env(env, env_kwargs)
         base = given.config if given is not None else EnvConfig.from_kwargs(**env_kwargs)
         pairs = _check_pairs(rho_pairs) or [(base.rho_a, base.rho_b)]

@@ -21,9 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from swarm_decision_env.constants import TICKS_PER_SECOND
+from swarm_decision_env.constants import STRATEGIES, TICKS_PER_SECOND
 
-HB, STIG, DOL = "honey_bee", "stigmergy", "division_of_labor"
+HB, STIG, DOL = STRATEGIES
 HOLDS, FAILS, NO_DATA = "holds", "does not hold", "not enough data"
 # (N, R) where every Honey Bee run of the paper failed to converge (Fig. 3 caption).
 PAPER_FAILED = {(120, 0.4), (150, 0.4), (150, 0.8)}

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from swarm_decision_env.constants import STRATEGIES, STUDY_RANGES, STUDY_SIZES
 from swarm_decision_env.study.spec import MapSpec, PolicyEntry, SpecError, SweepSpec
 
-HB_SIZES = [2, 4, 6, 10, 20, 40, 60, 80, 100, 120, 150]
-DOL_SIZES = [3, 6, 9, 12, 24, 36, 60, 81, 99, 120, 150]
-PAPER_RANGES = [0.4, 0.8, 1.2]
+HB_SIZES = list(STUDY_SIZES["honey_bee"])
+DOL_SIZES = list(STUDY_SIZES["division_of_labor"])
+PAPER_RANGES = list(STUDY_RANGES)
 PRESETS = ("paper", "paper-study", "quick", "smoke", "scenarios")
-STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
 SCENARIO_SIZES = [20, 60]
 STUBBORN_SHARES = [0.0, 0.05, 0.1, 0.2]
 SWAP = "200:0.1:0.9"  # the sites swap qualities at t = 200 s, after every strategy's consensus

@@ -10,29 +10,26 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from swarm_decision_env.baselines.policy import SwarmPolicy
 from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.metrics import EpisodeMetrics
 
 
 @dataclass
-class EpisodeResult:
-    """The outcome of one episode.
+class EpisodeResult(EpisodeMetrics):
+    """The outcome of one episode: the episode's :class:`EpisodeMetrics` and what ran it.
+
+    Every metric of :class:`~swarm_decision_env.metrics.EpisodeMetrics`
+    (``converged``, ``consensus``, ``correct``, ``convergence_time_s``,
+    ``collision_time_per_robot_s``, ``conflicts_per_robot``, ``ticks``,
+    ``bytes_per_robot``) is an attribute, as the episode info holds it, plus:
 
     Attributes:
         policy: Policy name.
         seed: Seed of the env and the policy.
-        converged: Whether every robot declared the same zone in time.
-        consensus: "A", "B" or None.
-        correct: Whether the consensus is the better zone; None when no zone is
-            better (``rho_a == rho_b``).
-        convergence_time_s: Seconds to consensus, None if not converged.
-        collision_time_per_robot_s: Avoiding ticks / (N * 10).
-        conflicts_per_robot: Stigmergy conflicts / N.
-        bytes_per_robot: Radio bytes sent / N.
-        ticks: Ticks simulated.
         wall_time_s: Wall-clock seconds of the episode.
         env_kwargs: Every env keyword of the episode, defaults resolved.
         scenario: The scenario's measures (``episode["scenario"]``, see
@@ -41,17 +38,15 @@ class EpisodeResult:
 
     policy: str
     seed: int
-    converged: bool
-    consensus: str | None
-    correct: bool | None
-    convergence_time_s: float | None
-    collision_time_per_robot_s: float
-    conflicts_per_robot: float
-    bytes_per_robot: float
-    ticks: int
     wall_time_s: float
     env_kwargs: dict[str, Any]
     scenario: dict[str, Any] | None = None
+
+    @classmethod
+    def from_episode(cls, episode: Mapping[str, Any], **run: Any) -> EpisodeResult:
+        """Build it from an ``episode`` info dict and the run's fields (``policy``, ...)."""
+        metrics = {f.name: episode[f.name] for f in fields(EpisodeMetrics)}
+        return cls(**metrics, scenario=episode.get("scenario"), **run)
 
     def as_dict(self) -> dict[str, Any]:
         """Return the result as a flat dict."""
@@ -109,19 +104,7 @@ def run_episode(
         if on_step is not None:
             on_step(step)
     wall = time.perf_counter() - start
-    ep = step.episode
-    return EpisodeResult(
-        policy=policy.name,
-        seed=seed,
-        converged=ep["converged"],
-        consensus=ep["consensus"],
-        correct=ep["correct"],
-        convergence_time_s=ep["convergence_time_s"],
-        collision_time_per_robot_s=ep["collision_time_per_robot_s"],
-        conflicts_per_robot=ep["conflicts_per_robot"],
-        bytes_per_robot=ep["bytes_per_robot"],
-        ticks=ep["ticks"],
-        wall_time_s=wall,
+    return EpisodeResult.from_episode(
+        step.episode, policy=policy.name, seed=seed, wall_time_s=wall,
         env_kwargs=env.config.as_kwargs(),
-        scenario=ep.get("scenario"),
-    )
+    )  # fmt: skip

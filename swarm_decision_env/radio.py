@@ -22,13 +22,11 @@ and ``deaf`` masks.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 from numba import njit
 
 from swarm_decision_env.constants import TAG_A, TAG_B, TAG_NONE  # noqa: F401 - TAG_A, TAG_B: re-exported
-from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas, delivery_kernel
+from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas
 
 BROADCAST_BYTES = 68
 STIGMERGY_BYTES = 31
@@ -106,24 +104,24 @@ def _hear_broadcasts(
 
 
 class Radio:
-    """The swarm's radio: broadcast slots, packets and delivery.
+    """The swarm's radio: broadcast slots, the packet budget, loss and links.
+
+    Each tick it fills every robot's packet (its broadcast slot, then the
+    messages of its replica's out-queue that fit), decides who hears whom
+    and which packets are lost, and hands the stigmergy messages to the
+    replicas' :meth:`~swarm_decision_env.stigmergy.Replicas.deliver`.
 
     Args:
         n: Number of robots.
         keys: Number of stigmergy keys.
         packet_bytes: Packet budget per robot per tick.
         packet_loss: Probability that one sender-to-receiver packet is lost.
-        handler: Conflict handler (a numba function) for the stigmergy.
     """
 
-    def __init__(
-        self, n: int, keys: int, packet_bytes: int, packet_loss: float,
-        handler: Callable[..., bool],
-    ) -> None:  # fmt: skip
-        """Start with empty queues."""
+    def __init__(self, n: int, keys: int, packet_bytes: int, packet_loss: float) -> None:
+        """Start with empty broadcast slots."""
         self.packet_bytes = packet_bytes
         self.packet_loss = packet_loss
-        self._deliver = delivery_kernel(handler)
         self.bc_pending = np.zeros(n, np.bool_)
         self.bc_tag = np.zeros(n, np.int8)
         self.bc_value = np.zeros(n, np.float64)
@@ -180,8 +178,4 @@ class Radio:
             lost |= deaf[receiver]
         self.links = (indptr, indices)
         _hear_broadcasts(indptr, indices, lost, o.bc_tag, o.bc_value, self.heard)
-        self._deliver(
-            indptr, indices, lost, o.st_type, o.st_value, o.st_ts, o.st_writer,
-            q.known, q.value, q.ts, q.writer, q.conflicts,
-            q.q_type, q.q_value, q.q_ts, q.q_writer,
-        )  # fmt: skip
+        replicas.deliver(indptr, indices, lost, o.st_type, o.st_value, o.st_ts, o.st_writer)

@@ -83,15 +83,24 @@ CONFLICT_HANDLERS: dict[str, Callable[..., bool]] = {
 
 
 class Replicas:
-    """Every robot's replica of the table and its stigmergy out-queue.
+    """Every robot's replica of the table, its Lamport clocks, out-queue and conflict handler.
+
+    The radio (:class:`swarm_decision_env.radio.Radio`) decides what each
+    packet carries and who hears it; the replicas apply what arrives
+    (:meth:`deliver`), resolving conflicts with their handler.
 
     Args:
         n: Number of robots.
         keys: Number of keys.
+        handler: The conflict handler, a ``numba.njit`` function
+            ``(local_value, local_writer, incoming_value, incoming_writer) -> bool``
+            (e.g. one of :data:`CONFLICT_HANDLERS`).
     """
 
-    def __init__(self, n: int, keys: int) -> None:
+    def __init__(self, n: int, keys: int, handler: Callable[..., bool]) -> None:
         """Start with every key unknown and nothing queued."""
+        self.handler = handler
+        self._deliver = delivery_kernel(handler)
         self.known = np.zeros((n, keys), np.bool_)
         self.value = np.zeros((n, keys), np.float64)
         self.ts = np.zeros((n, keys), np.int64)
@@ -120,6 +129,27 @@ class Replicas:
         """
         _local_gets(mask, self.known, self.value, self.ts, self.writer,
                     self.q_type, self.q_value, self.q_ts, self.q_writer)  # fmt: skip
+
+    def deliver(
+        self, indptr: np.ndarray, indices: np.ndarray, lost: np.ndarray, o_type: np.ndarray,
+        o_value: np.ndarray, o_ts: np.ndarray, o_writer: np.ndarray,
+    ) -> None:  # fmt: skip
+        """Apply the stigmergy messages of one tick's packets to every receiver's replica.
+
+        Args:
+            indptr: CSR row pointers of who hears whom (row: receiver).
+            indices: CSR sender ids.
+            lost: Per (receiver, sender) link, whether its packet was lost.
+            o_type: The message type each sender's packet carries per key.
+            o_value: Their values.
+            o_ts: Their timestamps.
+            o_writer: Their writers.
+        """
+        self._deliver(
+            indptr, indices, lost, o_type, o_value, o_ts, o_writer,
+            self.known, self.value, self.ts, self.writer, self.conflicts,
+            self.q_type, self.q_value, self.q_ts, self.q_writer,
+        )  # fmt: skip
 
 
 @njit(cache=True)

@@ -106,10 +106,8 @@ class World:
             if "keep_local_on_equal" in quirks:
                 handler += KEEP_LOCAL_SUFFIX
             handler = CONFLICT_HANDLERS[handler]
-        self.replicas = Replicas(n, config.stigmergy_keys)
-        self.radio = Radio(
-            n, config.stigmergy_keys, config.packet_bytes, config.packet_loss, handler
-        )
+        self.replicas = Replicas(n, config.stigmergy_keys, handler)
+        self.radio = Radio(n, config.stigmergy_keys, config.packet_bytes, config.packet_loss)
         self.turning = np.zeros(n, np.int8)
         self.silent: np.ndarray | None = None  # robots whose radio sends nothing (a task sets it)
         self.deaf: np.ndarray | None = None  # robots whose radio hears nothing

@@ -48,8 +48,6 @@ from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.validation import check_bool, check_float, check_int
 
-STATE_NAMES = ("GO_TO_ZONE", "SAMPLE", "NETWORK")
-
 
 class DivisionOfLabor(ZoneCyclePolicy):
     """The Division of Labor strategy, vectorised over robots.

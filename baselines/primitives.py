@@ -156,26 +156,6 @@ def _avoid_rows(
     return out, flags
 
 
-def avoidance_flags(
-    proximity: np.ndarray,
-    length_threshold: float = AVOID_LENGTH,
-    angle_threshold: float = AVOID_ANGLE,
-) -> np.ndarray:
-    """Return which robots avoid this tick, shape (N,).
-
-    Args:
-        proximity: Proximity readings, shape (N, 8).
-        length_threshold: Obstacle-vector length from which a robot avoids
-            (0.10, the env's predicate).
-        angle_threshold: Obstacle-vector angle off straight ahead, in radians,
-            beyond which a robot avoids (7.5 deg, the env's predicate). With
-            both thresholds at their defaults this is exactly the env's
-            ``avoiding`` info.
-    """
-    p = np.asarray(proximity, np.float64)
-    return _avoid_rows(p, np.zeros((p.shape[0], 2)), length_threshold, angle_threshold)[1]
-
-
 def avoid(
     proximity: np.ndarray,
     goal: np.ndarray,
@@ -187,8 +167,12 @@ def avoid(
     Args:
         proximity: Proximity readings, shape (N, 8).
         goal: The behaviour's goal vectors in the robot frame, shape (N, 2).
-        length_threshold: See :func:`avoidance_flags`.
-        angle_threshold: See :func:`avoidance_flags`.
+        length_threshold: Obstacle-vector length from which a robot avoids
+            (0.10, the env's predicate).
+        angle_threshold: Obstacle-vector angle off straight ahead, in radians,
+            beyond which a robot avoids (7.5 deg, the env's predicate). With
+            both thresholds at their defaults the flags are exactly the env's
+            ``avoiding`` info.
 
     Returns:
         The goal vectors to drive (avoiding robots steer along minus their

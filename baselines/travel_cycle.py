@@ -39,8 +39,7 @@ from swarm_decision_env.baselines.kernels import (
 from swarm_decision_env.baselines.zone_cycle import ZONE_A, ZONE_B, ZoneCyclePolicy
 from swarm_decision_env.observation import ObservationLayout
 
-STATE_NAMES = ("GO_TO_ZONE", "SAMPLE", "RETURN", "WAIT")
-__all__ = ["GO_TO_ZONE", "RETURN", "SAMPLE", "STATE_NAMES", "WAIT", "TravelCyclePolicy"]
+__all__ = ["GO_TO_ZONE", "RETURN", "SAMPLE", "WAIT", "TravelCyclePolicy"]
 
 
 class TravelCyclePolicy(ZoneCyclePolicy):

@@ -187,6 +187,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             max_speed=cfg.max_speed,
             ticks_per_second=cfg.ticks_per_second,
         )
+        self._obs_offsets = self.layout.kernel_offsets()
         self.state_space = self.state_layout.space()
         self._np_random, _ = seeding.np_random(None)
         self.world: World | None = None
@@ -371,8 +372,8 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         r = world.readings
         rep = world.replicas
         obs = np.empty((self.config.n_robots, self.layout.size), np.float32)
-        fill_observations(obs, r.proximity, r.light, r.ground, r.beacon, world.radio.heard,
-                          rep.known, rep.value, rep.ts)  # fmt: skip
+        fill_observations(obs, self._obs_offsets, r.proximity, r.light, r.ground, r.beacon,
+                          world.radio.heard, rep.known, rep.value, rep.ts)  # fmt: skip
         if self.config.privileged_observations:
             pos = world.positions
             obs[:, self.layout.slices["privileged"]] = np.column_stack(

@@ -28,6 +28,11 @@ from gymnasium import spaces
 from numba import njit
 
 STIG_TIMESTAMP_BOUND = float(2**31)
+KERNEL_FIELDS = (
+    "proximity", "light", "ground", "beacon", "radio_count", "radio_mean",
+    "stig_known", "stig_value", "stig_timestamp",
+)  # fmt: skip
+"""The fields that :func:`fill_observations` writes, in the order of its offsets."""
 
 
 class FieldLayout:
@@ -108,6 +113,11 @@ class ObservationLayout(FieldLayout):
             high[p] = [self.arena_half, self.arena_half, 1.0, 1.0]
         return low, high
 
+    def kernel_offsets(self) -> np.ndarray:
+        """Where each field of :data:`KERNEL_FIELDS` starts, for :func:`fill_observations`."""
+        s = self.slices
+        return np.array([s[name].start for name in KERNEL_FIELDS], np.int64)
+
     def space(self) -> spaces.Box:
         """Build the observation space of one robot."""
         low, high = self.bounds()
@@ -116,14 +126,16 @@ class ObservationLayout(FieldLayout):
 
 @njit(cache=True)
 def fill_observations(
-    out: np.ndarray, proximity: np.ndarray, light: np.ndarray, ground: np.ndarray,
-    beacon: np.ndarray, heard: np.ndarray, known: np.ndarray, value: np.ndarray,
-    ts: np.ndarray,
+    out: np.ndarray, offsets: np.ndarray, proximity: np.ndarray, light: np.ndarray,
+    ground: np.ndarray, beacon: np.ndarray, heard: np.ndarray, known: np.ndarray,
+    value: np.ndarray, ts: np.ndarray,
 ) -> None:  # fmt: skip
     """Write the sensor, radio and replica fields into ``out`` (N, D) in layout order.
 
     Args:
         out: Observation array to fill; privileged fields (if any) are left alone.
+        offsets: Where each field of :data:`KERNEL_FIELDS` starts
+            (:meth:`ObservationLayout.kernel_offsets`).
         proximity: (N, 8) readings.
         light: (N, 8) readings.
         ground: (N, 4) readings.
@@ -134,19 +146,24 @@ def fill_observations(
         ts: (N, K) replica timestamps.
     """
     n, keys = known.shape
+    o_prox, o_light, o_ground, o_beacon = offsets[0], offsets[1], offsets[2], offsets[3]
+    o_count, o_mean, o_known, o_value, o_ts = (
+        offsets[4], offsets[5], offsets[6], offsets[7], offsets[8],
+    )  # fmt: skip
     for i in range(n):
-        for k in range(8):
-            out[i, k] = proximity[i, k]
-            out[i, 8 + k] = light[i, k]
-        for k in range(4):
-            out[i, 16 + k] = ground[i, k]
+        for k in range(proximity.shape[1]):
+            out[i, o_prox + k] = proximity[i, k]
+        for k in range(light.shape[1]):
+            out[i, o_light + k] = light[i, k]
+        for k in range(ground.shape[1]):
+            out[i, o_ground + k] = ground[i, k]
         for k in range(3):
-            out[i, 20 + k] = 1.0 if beacon[i] == k else 0.0
+            out[i, o_beacon + k] = 1.0 if beacon[i] == k else 0.0
         for z in range(2):
             count = heard[i, 2 * z]
-            out[i, 23 + z] = count
-            out[i, 25 + z] = heard[i, 2 * z + 1] / count if count > 0 else 0.0
+            out[i, o_count + z] = count
+            out[i, o_mean + z] = heard[i, 2 * z + 1] / count if count > 0 else 0.0
         for k in range(keys):
-            out[i, 27 + k] = 1.0 if known[i, k] else 0.0
-            out[i, 27 + keys + k] = value[i, k] if known[i, k] else 0.0
-            out[i, 27 + 2 * keys + k] = ts[i, k]
+            out[i, o_known + k] = 1.0 if known[i, k] else 0.0
+            out[i, o_value + k] = value[i, k] if known[i, k] else 0.0
+            out[i, o_ts + k] = ts[i, k]

@@ -19,6 +19,7 @@ from typing import Any
 import pandas as pd
 
 import swarm_decision_env
+from swarm_decision_env.constants import TICKS_PER_SECOND as TPS
 from swarm_decision_env.study.figures import (
     FIGURES,
     labels_in_order,
@@ -112,7 +113,7 @@ def write_report(root: str | Path) -> Path:
             f"- N: {sorted(int(n) for n in df['n_robots'].unique())}",
             f"- R (m): {sorted(float(r) for r in df['comm_range'].unique())}",
             f"- seeds per configuration: {int(per_config.min())} to {int(per_config.max())}",
-            f"- time limit (s): {sorted(float(m) / 10 for m in df['max_cycles'].unique())}",
+            f"- time limit (s): {sorted(float(m) / TPS for m in df['max_cycles'].unique())}",
             "",
             "Times are medians over seeds of the convergence time, counting a run that did not "
             "converge as the time limit.",

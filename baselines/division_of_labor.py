@@ -30,8 +30,8 @@ that reads two equal aggregates resets its opinion to undecided.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +44,6 @@ from swarm_decision_env.baselines.zone_cycle import (
     ZONE_NEST,
     ZoneCyclePolicy,
 )
-from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.validation import check_bool, check_float, check_int
 
@@ -64,14 +63,9 @@ class DivisionOfLabor(ZoneCyclePolicy):
             unknown locally (a first put of 0.0).
         networker_tie_reset: The script's bug: a networker's tie resets its
             opinion to undecided.
-        diffusion_speed: Diffusion speed, fraction of max speed (1.0).
-        taxis_speed: Phototaxis speed, fraction of max speed (1.0).
-        avoidance_speed: Collision-avoidance speed, fraction of max speed (1.0).
-        avoid_length: Avoidance threshold on the obstacle-vector length (0.10).
-        avoid_angle_deg: Avoidance threshold on its angle, degrees (7.5).
-        max_goal_angle_deg: Turn limit of the goal vectors, degrees (None, as
-            the script: no limit).
-        creep_speed: Speed (fraction of max) before any valid light reading (0.1).
+        **motion: The motion keywords every strategy shares (speeds,
+            avoidance thresholds, turn limit, creep speed), keyword-only:
+            see :class:`~swarm_decision_env.baselines.zone_cycle.MotionParams`.
 
     Attributes:
         opinion: Declared opinion per robot (0 undecided, 1 A, 2 B).
@@ -88,13 +82,7 @@ class DivisionOfLabor(ZoneCyclePolicy):
         networker_read_every: int = 1,
         first_put_zero: bool = False,
         networker_tie_reset: bool = False,
-        diffusion_speed: float = 1.0,
-        taxis_speed: float = 1.0,
-        avoidance_speed: float = 1.0,
-        avoid_length: float = AVOID_LENGTH,
-        avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
-        max_goal_angle_deg: float | None = None,
-        creep_speed: float = 0.1,
+        **motion: Any,
     ) -> None:
         check_float("weight", weight, 0.0, 1.0)
         check_int("networker_read_every", networker_read_every, 1)
@@ -110,16 +98,7 @@ class DivisionOfLabor(ZoneCyclePolicy):
         self.networker_read_every = networker_read_every
         self.first_put_zero = bool(first_put_zero)
         self.networker_tie_reset = bool(networker_tie_reset)
-        super().__init__(
-            samples,
-            diffusion_speed,
-            taxis_speed,
-            avoidance_speed,
-            avoid_length,
-            avoid_angle_deg,
-            max_goal_angle_deg,
-            creep_speed,
-        )
+        super().__init__(samples, **motion)
 
     def _allocate(self, n: int) -> None:
         super()._allocate(n)

@@ -25,11 +25,10 @@ close longer.
 
 from __future__ import annotations
 
-import math
+from typing import Any
 
 from swarm_decision_env.baselines.kernels import MODE_HONEY_BEE
 from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
-from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.validation import check_float
 
 
@@ -42,14 +41,9 @@ class HoneyBee(TravelCyclePolicy):
             belief) + 1 (100: the study's "W_T proportional to the belief").
         listen_fraction: Listen over the last int(wait_per_belief *
             listen_fraction * belief) ticks before it (0.4).
-        diffusion_speed: Diffusion speed, fraction of max speed (1.0).
-        taxis_speed: Phototaxis speed, fraction of max speed (1.0).
-        avoidance_speed: Collision-avoidance speed, fraction of max speed (1.0).
-        avoid_length: Avoidance threshold on the obstacle-vector length (0.10).
-        avoid_angle_deg: Avoidance threshold on its angle, degrees (7.5).
-        max_goal_angle_deg: Turn limit of the goal vectors, degrees (None, as
-            the script: no limit).
-        creep_speed: Speed (fraction of max) before any valid light reading (0.1).
+        **motion: The motion keywords every strategy shares (speeds,
+            avoidance thresholds, turn limit, creep speed), keyword-only:
+            see :class:`~swarm_decision_env.baselines.zone_cycle.MotionParams`.
 
     Attributes:
         heard_sum: Per robot, sum of beliefs heard in the listen window, columns A, B.
@@ -64,13 +58,7 @@ class HoneyBee(TravelCyclePolicy):
         samples: int = 50,
         wait_per_belief: float = 100.0,
         listen_fraction: float = 0.4,
-        diffusion_speed: float = 1.0,
-        taxis_speed: float = 1.0,
-        avoidance_speed: float = 1.0,
-        avoid_length: float = AVOID_LENGTH,
-        avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
-        max_goal_angle_deg: float | None = None,
-        creep_speed: float = 0.1,
+        **motion: Any,
     ) -> None:
         check_float("wait_per_belief", wait_per_belief, 0.0, 1e6)
         check_float("listen_fraction", listen_fraction, 0.0, 1.0)
@@ -78,13 +66,4 @@ class HoneyBee(TravelCyclePolicy):
         self.listen_fraction = float(listen_fraction)
         # The script's int(40 b): 100 * 0.4 rounded so that float noise cannot shift it.
         self.listen_per_belief = round(self.wait_per_belief * self.listen_fraction, 9)
-        super().__init__(
-            samples,
-            diffusion_speed,
-            taxis_speed,
-            avoidance_speed,
-            avoid_length,
-            avoid_angle_deg,
-            max_goal_angle_deg,
-            creep_speed,
-        )
+        super().__init__(samples, **motion)

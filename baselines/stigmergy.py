@@ -22,11 +22,10 @@ stays in no group for good). By default a tie keeps the robot's zone.
 
 from __future__ import annotations
 
-import math
+from typing import Any
 
 from swarm_decision_env.baselines.kernels import MODE_STIGMERGY
 from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
-from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
 from swarm_decision_env.validation import check_bool, check_float, check_int
 
 
@@ -41,14 +40,9 @@ class Stigmergy(TravelCyclePolicy):
         weight: w in x <- x + w (belief - x) (0.9).
         tie_leaves_no_group: Reproduce the reference's tie bug (see the module
             docstring); False keeps the zone on a tie.
-        diffusion_speed: Diffusion speed, fraction of max speed (1.0).
-        taxis_speed: Phototaxis speed, fraction of max speed (1.0).
-        avoidance_speed: Collision-avoidance speed, fraction of max speed (1.0).
-        avoid_length: Avoidance threshold on the obstacle-vector length (0.10).
-        avoid_angle_deg: Avoidance threshold on its angle, degrees (7.5).
-        max_goal_angle_deg: Turn limit of the goal vectors, degrees (None, as
-            the script: no limit).
-        creep_speed: Speed (fraction of max) before any valid light reading (0.1).
+        **motion: The motion keywords every strategy shares (speeds,
+            avoidance thresholds, turn limit, creep speed), keyword-only:
+            see :class:`~swarm_decision_env.baselines.zone_cycle.MotionParams`.
     """
 
     name = "stigmergy"
@@ -61,13 +55,7 @@ class Stigmergy(TravelCyclePolicy):
         update_tick: int = 45,
         weight: float = 0.9,
         tie_leaves_no_group: bool = False,
-        diffusion_speed: float = 1.0,
-        taxis_speed: float = 1.0,
-        avoidance_speed: float = 1.0,
-        avoid_length: float = AVOID_LENGTH,
-        avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
-        max_goal_angle_deg: float | None = None,
-        creep_speed: float = 0.1,
+        **motion: Any,
     ) -> None:
         check_int("wait_ticks", wait_ticks, 1)
         check_int("update_tick", update_tick, 0)
@@ -82,13 +70,4 @@ class Stigmergy(TravelCyclePolicy):
         self.update_tick = update_tick
         self.weight = float(weight)
         self.tie_leaves_no_group = bool(tie_leaves_no_group)
-        super().__init__(
-            samples,
-            diffusion_speed,
-            taxis_speed,
-            avoidance_speed,
-            avoid_length,
-            avoid_angle_deg,
-            max_goal_angle_deg,
-            creep_speed,
-        )
+        super().__init__(samples, **motion)

@@ -14,8 +14,11 @@ collision avoidance on top. Subclasses decide the states and what to send.
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -28,13 +31,15 @@ from swarm_decision_env.observation import ObservationLayout
 from swarm_decision_env.validation import check_float, check_int
 
 
-class ZoneCyclePolicy(SwarmPolicy):
-    """Base class: zone-directed motion, sampling and the avoidance counter.
+@dataclass(frozen=True)
+class MotionParams:
+    """The motion keywords every strategy shares, validated once.
 
-    Args:
-        samples: S_T, ground samples per belief (50 in the study). A sample is
-            the mean of the 4 ground sensors, one per tick, taken only while the
-            robot hears its assigned zone's beacon.
+    The strategies take them as keyword-only arguments (``HoneyBee(taxis_speed=0.8)``);
+    their signatures list them (``inspect.signature``), so a sweep spec's
+    params are checked against them before anything runs.
+
+    Attributes:
         diffusion_speed: Diffusion speed as a fraction of the max speed (1.0:
             "straight ahead at maximum speed").
         taxis_speed: Phototaxis / antiphototaxis speed as a fraction of the max
@@ -54,6 +59,57 @@ class ZoneCyclePolicy(SwarmPolicy):
             rotated onto it; None (default, as the scripts) drives the raw
             goals, hard turns included (see
             :func:`~swarm_decision_env.baselines.primitives.limit_turn`).
+    """
+
+    diffusion_speed: float = 1.0
+    taxis_speed: float = 1.0
+    avoidance_speed: float = 1.0
+    avoid_length: float = AVOID_LENGTH
+    avoid_angle_deg: float = math.degrees(AVOID_ANGLE)
+    max_goal_angle_deg: float | None = None
+    creep_speed: float = 0.1
+
+    def __post_init__(self) -> None:
+        """Check every keyword; raise TypeError / ValueError naming it."""
+        for name in ("diffusion_speed", "taxis_speed", "avoidance_speed", "creep_speed"):
+            check_float(name, getattr(self, name), 0.0, 1.0, low_open=True)
+        check_float("avoid_length", self.avoid_length, 0.0, 1.0)
+        check_float("avoid_angle_deg", self.avoid_angle_deg, 0.0, 180.0)
+        if self.max_goal_angle_deg is not None:
+            check_float("max_goal_angle_deg", self.max_goal_angle_deg, 0.0, 180.0)
+
+    @classmethod
+    def from_keywords(cls, owner: str, motion: dict[str, Any]) -> MotionParams:
+        """Build them from a strategy's ``**motion``, naming any unknown keyword."""
+        allowed = [f.name for f in fields(cls)]
+        unknown = sorted(set(motion) - set(allowed))
+        if unknown:
+            raise TypeError(f"{owner} got unknown keyword(s) {unknown}; motion keywords: {allowed}")
+        return cls(**motion)
+
+
+def _with_motion_keywords(init: Any) -> inspect.Signature:
+    """The signature of a strategy class: its own parameters, then the motion keywords."""
+    own = [
+        p for name, p in inspect.signature(init).parameters.items()
+        if name != "self" and p.kind is not inspect.Parameter.VAR_KEYWORD
+    ]  # fmt: skip
+    motion = [
+        inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default,
+                          annotation=f.type)
+        for f in fields(MotionParams)
+    ]  # fmt: skip
+    return inspect.Signature([*own, *motion])
+
+
+class ZoneCyclePolicy(SwarmPolicy):
+    """Base class: zone-directed motion, sampling and the avoidance counter.
+
+    Args:
+        samples: S_T, ground samples per belief (50 in the study). A sample is
+            the mean of the 4 ground sensors, one per tick, taken only while the
+            robot hears its assigned zone's beacon.
+        **motion: The motion keywords (:class:`MotionParams`), keyword-only.
 
     Attributes:
         avoid_ticks: Per robot, the ticks in which it applied collision
@@ -61,42 +117,28 @@ class ZoneCyclePolicy(SwarmPolicy):
             info summed over the same ticks with the default thresholds).
     """
 
-    def __init__(
-        self,
-        samples: int = 50,
-        diffusion_speed: float = 1.0,
-        taxis_speed: float = 1.0,
-        avoidance_speed: float = 1.0,
-        avoid_length: float = AVOID_LENGTH,
-        avoid_angle_deg: float = math.degrees(AVOID_ANGLE),
-        max_goal_angle_deg: float | None = None,
-        creep_speed: float = 0.1,
-    ) -> None:
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Give each strategy class the signature that lists the motion keywords."""
+        super().__init_subclass__(**kwargs)
+        cls.__signature__ = _with_motion_keywords(cls.__init__)
+
+    def __init__(self, samples: int = 50, **motion: Any) -> None:
         super().__init__()
         check_int("samples", samples, 1)
-        for name, value in (
-            ("diffusion_speed", diffusion_speed),
-            ("taxis_speed", taxis_speed),
-            ("avoidance_speed", avoidance_speed),
-            ("creep_speed", creep_speed),
-        ):
-            check_float(name, value, 0.0, 1.0, low_open=True)
-        check_float("avoid_length", avoid_length, 0.0, 1.0)
-        check_float("avoid_angle_deg", avoid_angle_deg, 0.0, 180.0)
+        self.motion = MotionParams.from_keywords(type(self).__name__, motion)
+        m = self.motion
         self.samples = samples
-        self.diffusion_speed = float(diffusion_speed)
-        self.taxis_speed = float(taxis_speed)
-        self.avoidance_speed = float(avoidance_speed)
-        self.creep_speed = float(creep_speed)
-        self.avoid_length = float(avoid_length)
+        self.diffusion_speed = float(m.diffusion_speed)
+        self.taxis_speed = float(m.taxis_speed)
+        self.avoidance_speed = float(m.avoidance_speed)
+        self.creep_speed = float(m.creep_speed)
+        self.avoid_length = float(m.avoid_length)
         self.avoid_angle = (
             AVOID_ANGLE
-            if avoid_angle_deg == math.degrees(AVOID_ANGLE)
-            else math.radians(avoid_angle_deg)
+            if m.avoid_angle_deg == math.degrees(AVOID_ANGLE)
+            else math.radians(m.avoid_angle_deg)
         )
-        if max_goal_angle_deg is not None:
-            check_float("max_goal_angle_deg", max_goal_angle_deg, 0.0, 180.0)
-        self.max_goal_angle_deg = max_goal_angle_deg
+        self.max_goal_angle_deg = m.max_goal_angle_deg
         self._allocate(0)
 
     def _allocate(self, n: int) -> None:

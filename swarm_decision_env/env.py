@@ -125,11 +125,14 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
 
     Robots are placed without overlap, uniformly in x in [-1.9, 1.9],
     y in [-0.9, 0.9] (or normally around the nest centre), headings uniform;
-    every opinion undecided, every stigmergy key unknown.
+    every opinion undecided, every stigmergy key unknown. ``reset(options=
+    {"positions": (N, 2), "headings": (N,)})`` starts them at given poses.
 
     ## Episode End
 
-    - Termination: every robot declares the same zone (A or B).
+    - Termination: every robot declares the same zone (A or B); with a
+      scenario (``docs/scenarios.md``) every voter, and with site changes
+      only on the better site after the last change.
     - Truncation: ``max_cycles`` ticks (60 000 = 6 000 s) pass first.
 
     ## Arguments

@@ -25,6 +25,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from swarm_decision_env.validation import check_float
+
 FAILURE_KINDS = ("crash", "mute", "motor")
 STUBBORN_OPINIONS = ("worse", "better", "A", "B")
 SCENARIO_DEFAULTS: dict[str, Any] = {
@@ -98,10 +100,7 @@ def _number(name: str, text: str) -> float:
 
 
 def _as_number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__} {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(f"{name}={value!r} must be finite")
+    check_float(name, value, -math.inf)
     return float(value)
 
 

@@ -414,9 +414,11 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         }
         roles = self.task.roles()
         if roles is not None:
-            extra = self.task.info() or {}
             for info, role in zip(infos.values(), roles, strict=True):
                 info["role"] = role
+        extra = self.task.info()
+        if extra:
+            for info in infos.values():
                 info.update(extra)
         if batch.episode is not None:
             for info in infos.values():

@@ -120,8 +120,8 @@ def start_poses(
         arena_size: Side of the arena in metres.
         options: None, or a mapping with ``"positions"`` (N, 2) in metres,
             every centre strictly inside the walls, and optionally
-            ``"headings"`` (N,) in radians (default 0: facing +x, towards
-            zone A). Other keys are left to wrappers and ignored here, as
+            ``"headings"`` (N,) in radians (default 0: facing +x; zone A
+            lies towards +y). Other keys are left to wrappers and ignored here, as
             Gymnasium's ``options`` are free-form.
 
     Returns:

@@ -7,11 +7,11 @@ read it back as tuples of :class:`SiteChange` / :class:`Failure`.
 
 - ``site_changes``: ``((time_s, rho_a, rho_b), ...)`` or
   ``"time_s:rho_a:rho_b+..."``, times strictly increasing, each in
-  ``[0, max_cycles / 10)`` s, each ratio in ``[0, 1]``.
+  ``[0, (max_cycles - 1) / 10]`` s (on a tick that runs), each ratio in ``[0, 1]``.
 - ``failures``: ``((kind, amount, time_s), ...)`` or ``"kind:amount@time_s+..."``,
   ``kind`` one of :data:`FAILURE_KINDS`, ``amount`` an int (a number of
   robots, >= 1) or a float (a share of the swarm, in (0, 1]), ``time_s`` in
-  ``[0, max_cycles / 10)``.
+  ``[0, (max_cycles - 1) / 10]``.
 - ``stubborn_share`` in [0, 1), ``stubborn_opinion`` one of
   :data:`STUBBORN_OPINIONS`, ``stubborn_put_period`` ticks in [1, 10**6].
 
@@ -25,7 +25,9 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from swarm_decision_env.validation import check_float
+import numpy as np
+
+from swarm_decision_env.validation import as_float, check_float
 
 FAILURE_KINDS = ("crash", "mute", "motor")
 STUBBORN_OPINIONS = ("worse", "better", "A", "B")
@@ -96,20 +98,23 @@ def _number(name: str, text: str) -> float:
         raise ValueError(f"{name}: {text!r} is not a number") from None
     if not math.isfinite(value):
         raise ValueError(f"{name}: {text!r} must be finite")
-    return value
+    return value + 0.0  # -0.0 and 0.0 are one value
 
 
 def _as_number(name: str, value: Any) -> float:
+    if isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_):
+        value = as_float(name, int(value))  # a huge int: a ValueError naming it
     check_float(name, value, -math.inf)
-    return float(value)
+    return float(value) + 0.0  # -0.0 and 0.0 are one time, one canonical string
 
 
 def _time(name: str, value: float, max_cycles: int, tps: int) -> None:
-    limit = max_cycles / tps
-    if not 0.0 <= value < limit:
+    # The event must fall on a tick that runs: tick max_cycles - 1 is the last.
+    limit = (max_cycles - 1) / tps
+    if not (0.0 <= value and first_tick(value, tps) <= max_cycles - 1):
         raise ValueError(
-            f"{name}={value!r} s is out of range: allowed [0, {limit:g}) s "
-            f"(max_cycles={max_cycles} ticks at {tps} ticks/s)"
+            f"{name}={value!r} s is out of range: allowed [0, {limit:g}] s, the start of the "
+            f"last tick (max_cycles={max_cycles} ticks at {tps} ticks/s)"
         )
 
 
@@ -175,11 +180,13 @@ def canonical_failures(value: Any, max_cycles: int, tps: int) -> str:
                 raise ValueError(f"failures entry {entry!r} must be 'kind:amount@time_s'")
             kind = kind.strip()
             amount_text = amount_text.strip()
-            is_int = amount_text.isdigit()
+            is_int = amount_text.isascii() and amount_text.isdigit()
             amount = int(amount_text) if is_int else _number("failures amount", amount_text)
             t = _number("failures time", time_text)
         else:
             kind, amount, raw_t = entry
+            if isinstance(amount, np.generic) and isinstance(amount, np.integer | np.floating):
+                amount = amount.item()  # a NumPy scalar is the number it holds
             if isinstance(amount, bool) or not isinstance(amount, int | float):
                 raise TypeError(f"failures amount must be an int or a float, got {amount!r}")
             t = _as_number("failures time", raw_t)
@@ -216,7 +223,11 @@ def failure_plan(canonical: str, tps: int) -> tuple[Failure, ...]:
     for entry in filter(None, canonical.split("+")):
         kind, rest = entry.split(":", 1)
         amount_text, time_text = rest.split("@")
-        amount: int | float = int(amount_text) if amount_text.isdigit() else float(amount_text)
+        amount: int | float = (
+            int(amount_text)
+            if amount_text.isascii() and amount_text.isdigit()
+            else float(amount_text)
+        )
         t = float(time_text)
         out.append(Failure(kind=kind, amount=amount, time_s=t, tick=first_tick(t, tps)))
     return tuple(out)

@@ -64,7 +64,8 @@ def scenario_row(summary: Mapping[str, Any] | None) -> dict[str, Any]:
     if summary is None:
         return asdict(ScenarioRow())
     changes = list(summary["site_changes"])
-    declared = [v for v in summary["declared_better"] if not math.isnan(v)]
+    declared = [v for v in summary["declared_better"] if v is not None]
+    final = declared[-1] if declared and not math.isnan(declared[-1]) else None  # NaN: no better
     last = changes[-1]["reconvergence_s"] if changes else None
     return asdict(
         ScenarioRow(
@@ -74,10 +75,10 @@ def scenario_row(summary: Mapping[str, Any] | None) -> dict[str, Any]:
             site_changes_done=len(changes),
             reconverged=all(c["reconvergence_s"] is not None for c in changes) if changes else None,
             reconvergence_s=last,
-            final_declared_better=declared[-1] if declared else None,
+            final_declared_better=final,
             site_change_log=json.dumps(changes) if changes else None,
             declared_better_log=json.dumps(
-                [None if math.isnan(v) else v for v in summary["declared_better"]]
+                [None if v is None or math.isnan(v) else v for v in summary["declared_better"]]
             ),
         )
     )

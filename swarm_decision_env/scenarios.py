@@ -248,7 +248,10 @@ class ScenarioTask(DecisionTask):
         self._declared_better.append(declared)
         self._in_better_zone.append(present)
         if self._reconverged and self._reconverged[-1] is None:
-            if better != OPINION_UNDECIDED and self.tracker.consensus == better:
+            consensus = self.tracker.consensus
+            # On equal sites any consensus is the decision (as in is_final).
+            agreed = consensus == better if better != OPINION_UNDECIDED else consensus != OPINION_UNDECIDED
+            if agreed:
                 self._reconverged[-1] = self.tick
 
     def summary(self, world: World) -> dict[str, Any]:

@@ -46,7 +46,9 @@ def test_tuple_and_string_forms_give_the_same_canonical_config() -> None:
         ({"site_changes": "300:0.1"}, "time_s:rho_a:rho_b"),
         ({"site_changes": "300:0.1:1.5"}, "rho_b=1.5"),
         ({"site_changes": "600:0.1:0.9+300:0.9:0.1"}, "must increase"),
-        ({"site_changes": "7000:0.1:0.9"}, r"allowed \[0, 6000\) s"),
+        ({"site_changes": "7000:0.1:0.9"}, r"allowed \[0, 5999.9\] s"),
+        ({"site_changes": "5999.95:0.1:0.9"}, "the start of the last tick"),  # tick 60000
+        ({"failures": "crash:\u00b2@0"}, "failures amount"),
         ({"failures": "explode:1@0"}, "choose one of"),
         ({"failures": "crash:1.5@0"}, r"share is a float in \(0, 1\]"),
         ({"failures": "crash:0@0"}, "count is an int >= 1"),
@@ -61,6 +63,14 @@ def test_tuple_and_string_forms_give_the_same_canonical_config() -> None:
 def test_bad_scenario_keywords_name_the_field_and_range(kwargs: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         EnvConfig(**kwargs)
+
+
+def test_numpy_values_and_negative_zero_read_as_the_numbers_they_hold() -> None:
+    a = EnvConfig(failures=(("crash", np.float64(0.1), np.int64(1)), ("mute", np.int64(2), 0)))
+    assert a.failures == "crash:0.1@1.0+mute:2@0.0"
+    assert EnvConfig(site_changes="-0.0:0.1:0.9").site_changes == "0.0:0.1:0.9"
+    with pytest.raises(ValueError, match="site_changes"):
+        EnvConfig(site_changes=((10**400, 0.1, 0.9),))
 
 
 def test_bad_scenario_types_are_type_errors() -> None:
@@ -131,6 +141,26 @@ def test_reconvergence_time_on_a_constructed_case(placed_env) -> None:
     row = scenario_row(ep["scenario"])
     assert row["reconverged"] is True and row["reconvergence_s"] == pytest.approx(2.1)
     assert set(row) == set(scenario_columns())
+
+
+def test_a_change_to_equal_sites_ends_on_any_consensus(placed_env) -> None:
+    env = placed_env([(-1.0, 0.0), (1.0, 0.0)], site_changes="1:0.5:0.5")
+    steps = _scripted(env, lambda t: OPINION_A, 100)
+    assert len(steps) == 11 and steps[-1].terminated  # the change's tick ends it
+    ep = steps[-1].episode
+    assert ep["correct"] is None and ep["scenario"]["site_changes"][0]["reconvergence_s"] == 0.1
+    row = scenario_row(ep["scenario"])
+    assert row["reconverged"] is True and row["final_declared_better"] is None
+
+
+def test_a_custom_tasks_info_reaches_every_robot() -> None:
+    class Tagged(DecisionTask):
+        def info(self) -> dict:
+            return {"my_extra": 42}
+
+    env = swarm_decision_v0.parallel_env(task=Tagged, n_robots=3)
+    _, infos = env.reset(seed=0)
+    assert all(info["my_extra"] == 42 and "role" not in info for info in infos.values())
 
 
 def test_a_swarm_that_keeps_the_old_site_never_reconverges(placed_env) -> None:

@@ -249,8 +249,10 @@ class ScenarioTask(DecisionTask):
         self._in_better_zone.append(present)
         if self._reconverged and self._reconverged[-1] is None:
             consensus = self.tracker.consensus
-            # On equal sites any consensus is the decision (as in is_final).
-            agreed = consensus == better if better != OPINION_UNDECIDED else consensus != OPINION_UNDECIDED
+            if better == OPINION_UNDECIDED:  # equal sites: any consensus decides (is_final)
+                agreed = consensus != OPINION_UNDECIDED
+            else:
+                agreed = consensus == better
             if agreed:
                 self._reconverged[-1] = self.tick
 

@@ -96,47 +96,40 @@ class ScenarioTask(DecisionTask):
         tps = config.ticks_per_second
         self.changes: tuple[SiteChange, ...] = site_schedule(str(config.site_changes), tps)
         self.failures: tuple[Failure, ...] = failure_plan(str(config.failures), tps)
-        n = config.n_robots
-        self.n_stubborn = share_count(config.stubborn_share, n)
-        self.stubborn = np.zeros(n, np.bool_)
-        self.failed = np.zeros(n, np.int8)
-        self.stubborn_zone = OPINION_UNDECIDED
-        self._rho = (config.rho_a, config.rho_b)
+        self.n_stubborn = share_count(config.stubborn_share, config.n_robots)
+        self.stubborn_zone = self._stubborn_zone()
         self.victims: list[np.ndarray] = []  # per failure, the robots it strikes
+        self._start(np.zeros(config.n_robots, np.bool_))
+
+    def _start(self, stubborn: np.ndarray) -> None:
+        """The episode state at its first tick, with these robots stubborn."""
+        n = self.config.n_robots
+        self.stubborn = stubborn
+        self.failed = np.zeros(n, np.int8)
+        self._rho = (self.config.rho_a, self.config.rho_b)
         self._frozen = np.zeros(n, np.int8)
         self._last_opinion = np.zeros(n, np.int8)
-        self._voters = np.ones(n, np.bool_)
-        self._changed_at: list[int] = []
-        self._reconverged: list[int | None] = []
+        self._voters = ~stubborn
+        self._reconverged: list[int | None] = []  # per change fired: tick re-converged
         self._declared_better: list[float] = []
         self._in_better_zone: list[float] = []
         self._consensus_since = 0
 
     def reset(self, world: World, rng: np.random.Generator) -> None:
         """Start an episode: the initial fill ratios, then draw the stubborn and failing robots."""
-        cfg = self.config
-        self._rho = (cfg.rho_a, cfg.rho_b)
+        n = self.config.n_robots
+        self._rho = (self.config.rho_a, self.config.rho_b)  # the tracker's better site
         super().reset(world, rng)
-        n = cfg.n_robots
         order = rng.permutation(n)
-        self.stubborn = np.zeros(n, np.bool_)
-        self.stubborn[order[: self.n_stubborn]] = True
+        stubborn = np.zeros(n, np.bool_)
+        stubborn[order[: self.n_stubborn]] = True
         start = self.n_stubborn
         self.victims = []
         for failure in self.failures:
             count = failure.count(n)
             self.victims.append(np.sort(order[start : start + count]))
             start += count
-        self.stubborn_zone = self._stubborn_zone()
-        self.failed = np.zeros(n, np.int8)
-        self._frozen = np.zeros(n, np.int8)
-        self._last_opinion = np.zeros(n, np.int8)
-        self._voters = ~self.stubborn
-        self._changed_at = []
-        self._reconverged = []
-        self._declared_better = []
-        self._in_better_zone = []
-        self._consensus_since = 0
+        self._start(stubborn)
         world.silent = None
         world.deaf = None
 
@@ -195,7 +188,6 @@ class ScenarioTask(DecisionTask):
         self._rho = (change.rho_a, change.rho_b)
         world.floor.set_fill_ratios(change.rho_a, change.rho_b, world.rng)
         self.tracker.better = self.better_zone()
-        self._changed_at.append(change.tick)
         self._reconverged.append(None)
 
     def _fail(self, world: World, failure: Failure, victims: np.ndarray) -> None:

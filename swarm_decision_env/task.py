@@ -3,7 +3,7 @@
 The env composes a :class:`~swarm_decision_env.world.World` (robots, floor,
 radio, stigmergy: what exists) with a :class:`DecisionTask` (what the swarm
 must achieve and how it is scored), as MPE and VMAS split world and
-scenario. :class:`StudyTask` is the study's task and the env's default: the
+scenario. :class:`DecisionTask` is the study's task and the env's default: the
 swarm must declare the zone of the higher fill ratio, every robot the same;
 the episode ends at that consensus or at ``max_cycles``; the team reward is
 a time penalty, optional congestion terms and a bonus or malus on the tick of
@@ -163,6 +163,3 @@ class DecisionTask:
         """Per-tick extras the task adds to every robot's info (None: nothing)."""
         return None
 
-
-StudyTask = DecisionTask
-"""The study's task under the name the docs use for it."""

@@ -4,7 +4,7 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 RUN_EXTRAS := render
-TEST_EXTRAS := render,train,study,distributed,dev,docs
+TEST_EXTRAS := render,train,study,distributed,rllib,dev,docs
 # Extra pip arguments for torch, e.g. PyTorch's CPU-only index on a machine without a GPU
 # (see README.md): make test TORCH_PIP_ARGS="--index-url $TORCH_CPU_INDEX"
 TORCH_PIP_ARGS ?=

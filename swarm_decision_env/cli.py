@@ -26,7 +26,6 @@ MODULE_EXTRAS = {
     "pyarrow": "study",
     "matplotlib": "study",
     "stable_baselines3": "train",
-    "supersuit": "train",
     "torch": "train",
     "tensorboard": "train",
     "ray": "distributed",

@@ -28,8 +28,10 @@ def test_training_exports_its_public_names() -> None:
 def test_wrapper_takes_an_env() -> None:
     env = swarm_decision_v0.parallel_env(n_robots=4, max_cycles=40)
     wrapped = LearnableSwarmEnv(env, rho_pairs=[[0.9, 0.1], [0.1, 0.9]])
-    assert wrapped.envs[0] is env
-    assert wrapped.envs[1].config.rho_a == 0.1 and wrapped.envs[1].config.n_robots == 4
+    assert wrapped.envs == [env]  # the others are built on first use
+    other = wrapped.env_for((0.1, 0.9))
+    assert other.config.rho_a == 0.1 and other.config.n_robots == 4
+    assert wrapped.env_for((0.9, 0.1)) is env and wrapped.env_for((0.1, 0.9)) is other
     copy = pickle.loads(pickle.dumps(wrapped))
     obs, _ = copy.reset(seed=0)
     assert set(obs) == set(env.possible_agents)
@@ -71,3 +73,29 @@ def test_default_batch_size_never_truncates_a_mini_batch(n_robots: int) -> None:
         model = build_model(config)
     assert model.batch_size == model.n_steps * model.n_envs // 4
     model.env.close()
+
+
+def test_sizes_set_the_robots_and_the_batch() -> None:
+    config = TrainConfig(copies=2, sizes=[6, 20], env={"n_robots": 3, "max_cycles": 50})
+    assert config.swarm_sizes() == [6, 20] and config.robots() == 52
+    assert config.batch_size() == config.ppo["n_steps"] * 52 // 4
+    assert TrainConfig(copies=3, env={"n_robots": 4}).robots() == 12  # no sizes: [env] n_robots
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "match"),
+    [("sizes", [6, 0], "sizes"), ("sizes", 6, "sizes"), ("workers", 0, "workers"),
+     ("sizes", [2.5], "sizes")],
+)  # fmt: skip
+def test_bad_sizes_and_workers_name_the_field(field: str, value: object, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        TrainConfig(**{field: value})
+
+
+def test_scale_config_is_the_documented_grid() -> None:
+    config = TrainConfig.load(SMALL.parent / "ppo_scale.toml")
+    assert config.sizes == [6, 20, 60, 100, 150] and config.workers == 2
+    assert config.wrapper["comm_ranges"] == [0.4, 0.8, 1.2]
+    pairs = {tuple(p) for p in config.wrapper["rho_pairs"]}
+    assert (0.4, 0.6) in pairs and (0.6, 0.4) in pairs  # the hard contrast, either side
+    assert config.env_kwargs()["comm_ranges"] == [0.4, 0.8, 1.2]

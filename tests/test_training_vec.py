@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import pickle
 from typing import Any
 
@@ -11,7 +12,6 @@ import pytest
 
 torch = pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
-pytest.importorskip("supersuit")
 
 from stable_baselines3.common.env_checker import check_env  # noqa: E402
 from stable_baselines3.common.vec_env import VecCheckNan, VecEnv  # noqa: E402
@@ -68,11 +68,12 @@ def test_vec_env_meets_the_sb3_contract(mode):
         assert all(venv.observation_space.contains(o) for o in obs)
         for copy in (dones[:3], dones[3:]):  # a copy's robots end their episode together
             assert copy.all() or not copy.any()
-        for done, info in zip(dones, infos, strict=True):
+        for i, (done, info) in enumerate(zip(dones, infos, strict=True)):
             if done:
                 finished += 1
                 assert "terminal_observation" in info and "episode" in info
-                assert info["episode"]["l"] >= 1 and "swarm_episode" in info
+                assert info["episode"]["l"] >= 1
+                assert ("swarm_episode" in info) == (i % 3 == 0)  # once per copy: its first robot
     assert finished >= 6  # each copy ended (by consensus or the limit) and reset itself
     assert venv.env_is_wrapped(gym.Wrapper) == [False] * 6
     venv.close()
@@ -87,6 +88,59 @@ def test_vec_env_seed_reproduces_and_copies_differ():
     a, b = first_obs(7), first_obs(7)
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a[:3], a[3:])  # copy i gets seed + i
+
+
+def _rollout(venv, steps: int, seed: int = 3) -> list[np.ndarray]:
+    venv.seed(seed)
+    out = [venv.reset()]
+    rng = np.random.default_rng(0)
+    nvec = venv.action_space.nvec
+    for _ in range(steps):
+        obs, rewards, dones, _ = venv.step(rng.integers(0, nvec, size=(venv.num_envs, len(nvec))))
+        out += [obs, rewards, dones]
+    venv.close()
+    return out
+
+
+def test_vec_env_mixes_sizes_and_workers_change_nothing():
+    kwargs = {
+        "max_cycles": 40, "decision_period": 4, "rho_pairs": [[0.9, 0.1], [0.4, 0.6]],
+        "comm_ranges": [0.4, 1.2],
+    }  # fmt: skip
+    venv = make_vec_env(kwargs, copies=2, sizes=[2, 5], workers=1)
+    assert venv.num_envs == 14  # copies of each size: 2, 2, 5, 5
+    assert venv.unwrapped.sizes == [2, 2, 5, 5]
+    alone = _rollout(venv, 25)  # 10 steps an episode: every copy resets twice
+    in_workers = _rollout(make_vec_env(kwargs, copies=2, sizes=[2, 5], workers=2), 25)
+    for a, b in zip(alone, in_workers, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_split_copies_balances_robots():
+    from swarm_decision_env.training.swarm_vec import split_copies
+
+    groups = split_copies([6, 20, 60, 100, 150], 2)
+    assert sorted(i for g in groups for i in g) == [0, 1, 2, 3, 4]
+    loads = sorted(sum([6, 20, 60, 100, 150][i] for i in g) for g in groups)
+    assert loads == [166, 170]  # 150 + 20 against 100 + 60 + 6
+    assert split_copies([10], 4) == [[0]]
+
+
+def test_learnable_env_draws_ranges_and_pairs():
+    env = LearnableSwarmEnv(
+        n_robots=2, max_cycles=20, rho_pairs=[[0.9, 0.1], [0.2, 0.7]], comm_ranges=[0.4, 1.2]
+    )
+    seen = set()
+    for seed in range(12):
+        env.reset(seed=seed)
+        cfg = env.env.config
+        seen.add((cfg.rho_a, cfg.rho_b, cfg.comm_range))
+    assert seen == {(a, b, r) for a, b in [(0.9, 0.1), (0.2, 0.7)] for r in (0.4, 1.2)}
+    assert len(env.envs) == 4  # one env per (pair, range), built once
+    with pytest.raises(ValueError, match="comm_ranges"):
+        LearnableSwarmEnv(n_robots=2, comm_ranges=[0.0])
+    with pytest.raises(ValueError, match="comm_ranges"):
+        LearnableSwarmEnv(n_robots=2, comm_ranges=[])
 
 
 def test_learnable_env_pickles():
@@ -156,3 +210,19 @@ def test_cli_has_the_train_commands(tmp_path):
     assert args.func is not None and args.seed == 2
     args = parser.parse_args(["train-compare", "--model", "m.zip", "--seeds", "3"])
     assert args.seeds == 3
+
+
+def test_init_model_starts_from_the_weights_of_another_run(tmp_path):
+    from swarm_decision_env.training.model_file import ModelFileError
+    from swarm_decision_env.training.train import build_model
+
+    first = train(_config(tmp_path, "first"))
+    config = dataclasses.replace(_config(tmp_path, "second"), init_model=str(first))
+    model = build_model(config)
+    loaded = [p.detach().numpy() for p in model.policy.parameters()]
+    for w1, w2 in zip(_weights(first), loaded, strict=True):
+        np.testing.assert_array_equal(w1, w2)
+    model.env.close()
+    wider = dataclasses.replace(config, ppo={**config.ppo, "net_arch": [32]})
+    with pytest.raises(ModelFileError, match="do not fit"):
+        build_model(wider)

@@ -11,7 +11,7 @@ Installed as ``swarm_decision_env.training`` (see ``docs/training.md``)::
 The names are imported on first use: the wrapper, the features and the
 config need only the core package; :func:`make_vec_env`, :func:`build_model`
 and :class:`LearnedPolicy` need the ``train`` extra (stable-baselines3,
-SuperSuit, torch). The module :mod:`.train` holds ``train`` itself.
+torch). The module :mod:`.train` holds ``train`` itself.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ _EXPORTS = {
     "Controller": "modes",
     "action_space": "modes",
     "make_vec_env": "vec",
-    "SeededVecEnv": "vec",
+    "SwarmVecEnv": "swarm_vec",
     "build_model": "train",
     "LearnedPolicy": "learned",
     "evaluate": "compare",

@@ -6,9 +6,12 @@ and overridden by flags; the exact config is written beside the model as
 
     seed = 0
     total_timesteps = 400000     # robot-decisions (one per robot per wrapper step)
-    copies = 4                   # env copies; the VecEnv has copies * n_robots sub-envs
+    copies = 4                   # env copies of each size
+    sizes = [20, 60, 150]        # swarm sizes (default []: [env] n_robots)
+    workers = 2                  # processes that step the copies (1: the trainer's own)
     out_dir = "runs/ppo_n24"
     checkpoint_every = 100000    # robot-decisions between checkpoints
+    init_model = ""              # start from this model's weights (fine-tuning; "" = fresh)
 
     [ppo]                        # stable_baselines3.PPO keywords
     learning_rate = 0.0003
@@ -19,6 +22,7 @@ and overridden by flags; the exact config is written beside the model as
     mode = "primitives"
     decision_period = 10
     rho_pairs = [[0.9, 0.1], [0.1, 0.9]]
+    comm_ranges = [0.4, 0.8, 1.2]  # R drawn per episode (default []: [env] comm_range)
 
     [env]                        # SwarmDecisionEnv keywords (reward weights included)
     n_robots = 24
@@ -63,6 +67,7 @@ WRAPPER_DEFAULTS: dict[str, Any] = {
     "reward_undecided": 0.0,
     "reward_opinion_wrong": 0.0,
     "rho_pairs": [[0.9, 0.1], [0.1, 0.9]],
+    "comm_ranges": [],
 }
 ENV_DEFAULTS: dict[str, Any] = {"n_robots": 24, "max_cycles": 3000}
 
@@ -74,10 +79,18 @@ class TrainConfig:
     Attributes:
         seed: Seeds torch, numpy, the action space and every env copy.
         total_timesteps: PPO timesteps: robot-decisions, summed over robots.
-        copies: Env copies in the ``VecEnv``.
+        copies: Env copies of each swarm size in the ``VecEnv``.
+        sizes: Swarm sizes of the copies (empty: the ``[env]`` ``n_robots``);
+            the ``VecEnv`` has ``copies * sum(sizes)`` sub-envs, and
+            ``sizes`` overrides ``[env] n_robots``.
+        workers: Processes that step the env copies (1: in the trainer's).
         out_dir: Run folder: model, config, TensorBoard logs, checkpoints.
         checkpoint_every: Robot-decisions between checkpoints (0: none).
         torch_threads: torch CPU threads (1 keeps runs reproducible and polite).
+        init_model: A model file (``model.zip`` of an earlier run with the same
+            spaces and ``net_arch``) whose policy and value weights the run
+            starts from, read without running code from it; ``""`` starts
+            fresh. The optimizer state starts fresh either way.
         ppo: Keywords of ``stable_baselines3.PPO`` (``net_arch`` goes to
             ``policy_kwargs``).
         wrapper: Keywords of :class:`~swarm_decision_env.training.wrappers.LearnableSwarmEnv`.
@@ -87,9 +100,12 @@ class TrainConfig:
     seed: int = 0
     total_timesteps: int = 400_000
     copies: int = 4
+    sizes: list[int] = field(default_factory=list)
+    workers: int = 1
     out_dir: str = "runs/ppo"
     checkpoint_every: int = 100_000
     torch_threads: int = 1
+    init_model: str = ""
     ppo: dict[str, Any] = field(default_factory=lambda: dict(PPO_DEFAULTS))
     wrapper: dict[str, Any] = field(default_factory=lambda: dict(WRAPPER_DEFAULTS))
     env: dict[str, Any] = field(default_factory=lambda: dict(ENV_DEFAULTS))
@@ -98,9 +114,16 @@ class TrainConfig:
         """Validate the sections (unknown keys are errors, not ignored)."""
         for name, low in (
             ("seed", 0), ("total_timesteps", 1), ("copies", 1), ("checkpoint_every", 0),
-            ("torch_threads", 1),
+            ("torch_threads", 1), ("workers", 1),
         ):  # fmt: skip
             check_int(name, getattr(self, name), low, type_error=ValueError)
+        if not isinstance(self.sizes, list | tuple):
+            raise ValueError(f"sizes={self.sizes!r} must be a list of swarm sizes (>= 1)")
+        for n in self.sizes:
+            check_int("sizes[]", n, 1, type_error=ValueError)
+        self.sizes = [int(n) for n in self.sizes]
+        if not isinstance(self.init_model, str):
+            raise ValueError(f"init_model={self.init_model!r} must be a model file path or \"\"")
         for section, allowed in (("ppo", PPO_DEFAULTS), ("wrapper", WRAPPER_DEFAULTS)):
             unknown = sorted(set(getattr(self, section)) - set(allowed))
             if unknown:
@@ -114,27 +137,35 @@ class TrainConfig:
     def env_kwargs(self) -> dict[str, Any]:
         """Keywords of ``LearnableSwarmEnv``: wrapper options plus env keywords.
 
-        An empty ``rho_pairs`` list means the env's own ``rho_a`` and ``rho_b``.
+        An empty ``rho_pairs`` list means the env's own ``rho_a`` and ``rho_b``;
+        an empty ``comm_ranges`` list the env's own ``comm_range``.
         """
         wrapper = dict(self.wrapper)
-        if not wrapper.get("rho_pairs"):
-            wrapper["rho_pairs"] = None
+        for key in ("rho_pairs", "comm_ranges"):
+            if not wrapper.get(key):
+                wrapper[key] = None
         return {**wrapper, **self.env}
+
+    def swarm_sizes(self) -> list[int]:
+        """Return the swarm size of each group of copies (``sizes``, else ``[env] n_robots``)."""
+        return list(self.sizes) or [EnvConfig.from_kwargs(**self.env).n_robots]
+
+    def robots(self) -> int:
+        """Return the sub-envs of the ``VecEnv``: ``copies * sum(sizes)``."""
+        return self.copies * sum(self.swarm_sizes())
 
     def batch_size(self) -> int:
         """Return PPO's mini-batch size (``[ppo] batch_size``; 0 means a quarter of the rollout).
 
-        The default 0 picks ``n_steps * copies * n_robots / 4``: four whole
+        The default 0 picks ``n_steps * copies * sum(sizes) / 4``: four whole
         mini-batches per epoch whenever the rollout is a multiple of 4 (it is
         with the default ``n_steps = 64``), so PPO never warns of a truncated
-        one at any swarm size. For the documented run (N = 24, 4 copies) it is
-        1536.
+        one at any swarm size. For the N = 24 runs (4 copies) it is 1536.
         """
         size = int(self.ppo["batch_size"])
         if size > 0:
             return size
-        n_robots = EnvConfig.from_kwargs(**self.env).n_robots
-        return max(int(self.ppo["n_steps"]) * self.copies * n_robots // 4, 2)
+        return max(int(self.ppo["n_steps"]) * self.robots() // 4, 2)
 
     def pinned(self) -> TrainConfig:
         """Return a copy whose ``[env]`` lists every env keyword, defaults resolved.

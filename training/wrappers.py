@@ -17,20 +17,25 @@ changes only the interface a network learns on:
   policy makes every robot guess the same zone on the first tick;
 - tasks: ``rho_pairs`` draws the two zones' fill ratios per episode from a
   list, so that "always declare A" is not a solution (the light is always
-  above zone A; a robot must sample the floor to tell the zones apart).
+  above zone A; a robot must sample the floor to tell the zones apart), and
+  ``comm_ranges`` draws the radio range R per episode from a list.
 
-Every robot lives all episode and every robot has the same spaces, as
-SuperSuit's ``pettingzoo_env_to_vec_env_v1`` requires. The last step's infos
+Every robot lives all episode and every robot has the same spaces, as the
+batched vec env (and PettingZoo-to-vec adapters such as SuperSuit's)
+require. The last step's infos
 carry the env's episode metrics under ``"swarm_episode"`` and SB3's
 ``"TimeLimit.truncated"`` flag, so PPO bootstraps truncated episodes.
 ``state()`` and ``state_space`` are the wrapped env's global state, for a
-centralised critic.
+centralised critic. :meth:`LearnableSwarmEnv.reset_arrays` and
+:meth:`LearnableSwarmEnv.step_arrays` are the same steps on arrays (one row
+per robot), the path of the batched training vec env.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -55,6 +60,36 @@ def _check_pairs(rho_pairs: Sequence[Sequence[float]] | None) -> list[tuple[floa
             f"rho_pairs={rho_pairs!r} must be a non-empty list of (rho_a, rho_b) in [0, 1]"
         )
     return [(p[0], p[1]) for p in pairs]
+
+
+def _check_ranges(comm_ranges: Sequence[float] | None) -> list[float] | None:
+    if comm_ranges is None:
+        return None
+    ranges = [float(r) for r in comm_ranges]
+    if not ranges or not all(math.isfinite(r) and r > 0.0 for r in ranges):
+        raise ValueError(
+            f"comm_ranges={comm_ranges!r} must be a non-empty list of radio ranges > 0 (metres)"
+        )
+    return ranges
+
+
+@dataclass
+class WrapperStep:
+    """One wrapper step (one decision) for all robots, as arrays.
+
+    Attributes:
+        features: float32, shape (N, F): the features after the step.
+        rewards: float64, shape (N,): each robot's reward summed over the step's ticks.
+        terminated: The episode ended on a consensus.
+        truncated: The episode hit ``max_cycles``.
+        episode: The env's episode metrics on the last step, else None.
+    """
+
+    features: np.ndarray
+    rewards: np.ndarray
+    terminated: bool
+    truncated: bool
+    episode: dict[str, Any] | None
 
 
 def _given_env(env: Any, env_kwargs: dict[str, Any]) -> SwarmDecisionEnv | None:
@@ -87,6 +122,9 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         reward_opinion_wrong: Per-robot reward per tick declaring the worse zone.
         rho_pairs: Per-episode (rho_a, rho_b) drawn uniformly from this list
             (None: the env's own ``rho_a``, ``rho_b``).
+        comm_ranges: Per-episode radio range R (m) drawn uniformly from this
+            list, after the pair (None: the env's own ``comm_range``). The env
+            of each (pair, range) is built on first use and kept.
         **env_kwargs: Keywords of the env (:class:`EnvConfig`) when no ``env``
             is given; unknown names raise ``TypeError``.
 
@@ -112,12 +150,14 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         reward_undecided: float = 0.0,
         reward_opinion_wrong: float = 0.0,
         rho_pairs: Sequence[Sequence[float]] | None = None,
+        comm_ranges: Sequence[float] | None = None,
         **env_kwargs: Any,
     ) -> None:
         EzPickle.__init__(
             self, env, mode=mode, decision_period=decision_period, samples=samples,
             avoidance=avoidance, reward_undecided=reward_undecided,
-            reward_opinion_wrong=reward_opinion_wrong, rho_pairs=rho_pairs, **env_kwargs,
+            reward_opinion_wrong=reward_opinion_wrong, rho_pairs=rho_pairs,
+            comm_ranges=comm_ranges, **env_kwargs,
         )  # fmt: skip
         check_float("reward_undecided", reward_undecided, -math.inf)
         check_float("reward_opinion_wrong", reward_opinion_wrong, -math.inf)
@@ -125,13 +165,15 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         base = given.config if given is not None else EnvConfig.from_kwargs(**env_kwargs)
         pairs = _check_pairs(rho_pairs) or [(base.rho_a, base.rho_b)]
         self.rho_pairs = pairs
-        kwargs = base.as_kwargs() if given is not None else env_kwargs
-        self.envs = [
-            given if given is not None and (a, b) == (base.rho_a, base.rho_b)
-            else SwarmDecisionEnv(**{**kwargs, "rho_a": a, "rho_b": b})
-            for a, b in pairs
-        ]  # fmt: skip
-        self.env = self.envs[0]
+        self.comm_ranges = _check_ranges(comm_ranges)
+        self._kwargs = base.as_kwargs() if given is not None else dict(env_kwargs)
+        for r in self.comm_ranges or []:  # each range within the env's limits, before any episode
+            EnvConfig.from_kwargs(**{**self._kwargs, "comm_range": r})
+        own = (base.rho_a, base.rho_b, base.comm_range)
+        self._envs: dict[tuple[float, float, float], SwarmDecisionEnv] = {}
+        if given is not None:
+            self._envs[own] = given
+        self.env = self.env_for(pairs[0], self.comm_ranges[0] if self.comm_ranges else None)
         self.state_space = self.env.state_space
         self.controller = Controller(mode, decision_period, samples, avoidance)
         self.mode = mode
@@ -143,6 +185,27 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         self.render_mode = base.render_mode
         self._rng, _ = seeding.np_random(None)
         self._better = 0
+
+    @property
+    def envs(self) -> list[SwarmDecisionEnv]:
+        """The envs built so far, one per (pair, range) drawn."""
+        return list(self._envs.values())
+
+    def env_for(
+        self, pair: tuple[float, float], comm_range: float | None = None
+    ) -> SwarmDecisionEnv:
+        """Return the env of fill ratios ``pair`` and radio range ``comm_range``, built once.
+
+        ``comm_range`` None keeps the wrapped env's own range.
+        """
+        overrides: dict[str, Any] = {"rho_a": pair[0], "rho_b": pair[1]}
+        if comm_range is not None:
+            overrides["comm_range"] = comm_range
+        kwargs = {**self._kwargs, **overrides}
+        key = (pair[0], pair[1], float(kwargs.get("comm_range", EnvConfig().comm_range)))
+        if key not in self._envs:
+            self._envs[key] = SwarmDecisionEnv(**kwargs)
+        return self._envs[key]
 
     @property
     def unwrapped(self) -> SwarmDecisionEnv:
@@ -169,14 +232,24 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
         """Start an episode; ``seed`` fixes the task draw and the env's own seed."""
+        features = self.reset_arrays(seed=seed, options=options)
+        return self._split(features), {a: {} for a in self.agents}
+
+    def reset_arrays(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> np.ndarray:
+        """Start an episode as :meth:`reset` does; return the features (N, F)."""
         if seed is not None:
             self._rng, _ = seeding.np_random(seed)
-        self.env = self.envs[int(self._rng.integers(len(self.envs)))]
+        pair = self.rho_pairs[int(self._rng.integers(len(self.rho_pairs)))]
+        ranges = self.comm_ranges
+        comm_range = ranges[int(self._rng.integers(len(ranges)))] if ranges else None
+        self.env = self.env_for(pair, comm_range)
         batch = self.env.reset_batch(seed=int(self._rng.integers(2**31 - 1)), options=options)
         self._better = self.env.task.better_zone()
         features = self.controller.reset(self.env.layout, batch.observations)
         self.agents = list(self.possible_agents)
-        return self._split(features), {a: {} for a in self.agents}
+        return features
 
     def step(
         self, actions: dict[str, Any]
@@ -197,9 +270,31 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
             raise KeyError(
                 f"no action for {err.args[0]}: step() needs one for every robot"
             ) from None
+        out = self.step_arrays(stacked)
+        infos: dict[str, dict[str, Any]] = {a: {} for a in agents}
+        if out.episode is not None:
+            for info in infos.values():
+                info["swarm_episode"] = dict(out.episode)
+                info["TimeLimit.truncated"] = out.truncated
+        return (
+            self._split(out.features),
+            dict(zip(agents, out.rewards.tolist(), strict=True)),
+            dict.fromkeys(agents, out.terminated),
+            dict.fromkeys(agents, out.truncated),
+            infos,
+        )
+
+    def step_arrays(self, actions: np.ndarray) -> WrapperStep:
+        """Step as :meth:`step` does, with one action row per robot (N, A).
+
+        Raises:
+            RuntimeError: If the episode has ended (call :meth:`reset_arrays`).
+        """
+        if not self.agents:
+            raise RuntimeError("the episode has ended: call reset_arrays() first")
         ctrl = self.controller
-        ctrl.decide(stacked)
-        rewards = np.zeros(len(agents), np.float64)
+        ctrl.decide(actions)
+        rewards = np.zeros(len(self.agents), np.float64)
         while True:
             step = self.env.step_batch(ctrl.act())
             rewards += step.rewards
@@ -210,21 +305,12 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
             ctrl.observe(step.observations)
             if step.episode is not None or ctrl.due():
                 break
-        features = ctrl.features
-        infos: dict[str, dict[str, Any]] = {a: {} for a in agents}
         if step.episode is not None:
-            for info in infos.values():
-                info["swarm_episode"] = dict(step.episode)
-                info["TimeLimit.truncated"] = step.truncated
             self.agents = []
-        obs = self._split(features)
-        return (
-            obs,
-            dict(zip(agents, rewards.tolist(), strict=True)),
-            dict.fromkeys(agents, step.terminated),
-            dict.fromkeys(agents, step.truncated),
-            infos,
-        )
+        return WrapperStep(
+            ctrl.features, rewards, bool(step.terminated), bool(step.truncated),
+            dict(step.episode) if step.episode is not None else None,
+        )  # fmt: skip
 
     def state(self) -> np.ndarray:
         """Return the wrapped env's global state (see :mod:`swarm_decision_env.state`)."""

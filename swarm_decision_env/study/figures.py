@@ -38,8 +38,10 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
 
 from swarm_decision_env.names import STRATEGY_ORDER, display_name  # noqa: E402
+from swarm_decision_env.study import learned_figures as learned_module  # noqa: E402
 from swarm_decision_env.study import map_figures, plotting  # noqa: E402
 from swarm_decision_env.study import scenario_figures as scenario_module  # noqa: E402
+from swarm_decision_env.study.learned_figures import learned_figures  # noqa: E402
 from swarm_decision_env.study.map_figures import map_groups  # noqa: E402
 from swarm_decision_env.study.plotting import FORMATS, panel_grid, save  # noqa: E402
 from swarm_decision_env.study.results import MAPS, ROWS, ResultsDir  # noqa: E402
@@ -206,7 +208,8 @@ def source_digest(root: str | Path) -> str:
         for p in sorted(folder.iterdir()):
             st = p.stat()
             h.update(f"{sub}/{p.name} {st.st_size} {st.st_mtime_ns}\n".encode())
-    for module in (__file__, map_figures.__file__, scenario_module.__file__, plotting.__file__):
+    for module in (__file__, map_figures.__file__, scenario_module.__file__, plotting.__file__,
+                   learned_module.__file__):  # fmt: skip
         h.update(Path(module).read_bytes())  # new drawing code draws the figures again
     return h.hexdigest()[:20]
 
@@ -284,6 +287,7 @@ def plot(
             paths += pending[k].get() if pool else _map_figure(*job)
         if has_scenarios(df):
             paths += scenario_figures(df, folder, formats)
+        paths += learned_figures(study, folder, formats)
     finally:
         if pool is not None:
             pool.terminate()

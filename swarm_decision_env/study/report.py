@@ -29,6 +29,7 @@ from swarm_decision_env.study.figures import (
     up_to_date,
 )
 from swarm_decision_env.study.findings import check_all, prepare
+from swarm_decision_env.study.learned_findings import learned_section
 from swarm_decision_env.study.results import ResultsDir, env_columns
 from swarm_decision_env.study.scenario_figures import has_scenarios
 from swarm_decision_env.study.scenario_findings import scenario_section
@@ -147,6 +148,7 @@ def write_report(root: str | Path) -> Path:
                   "\\* a run that did not converge counts as the time limit.", ""]
     if has_scenarios(every):
         lines += scenario_section(every)
+    lines += learned_section(df)
     errors = raw[raw["error"].notna()]
     if not errors.empty:
         lines += ["## Episodes that raised", ""]

@@ -22,9 +22,9 @@ changes only the interface a network learns on:
 
 Every robot lives all episode and every robot has the same spaces, as the
 batched vec env (and PettingZoo-to-vec adapters such as SuperSuit's)
-require. The last step's infos
-carry the env's episode metrics under ``"swarm_episode"`` and SB3's
-``"TimeLimit.truncated"`` flag, so PPO bootstraps truncated episodes.
+require. The last step's infos carry the env's episode metrics under
+``"swarm_episode"`` and SB3's ``"TimeLimit.truncated"`` flag, so PPO
+bootstraps truncated episodes.
 ``state()`` and ``state_space`` are the wrapped env's global state, for a
 centralised critic. :meth:`LearnableSwarmEnv.reset_arrays` and
 :meth:`LearnableSwarmEnv.step_arrays` are the same steps on arrays (one row
@@ -65,7 +65,10 @@ def _check_pairs(rho_pairs: Sequence[Sequence[float]] | None) -> list[tuple[floa
 def _check_ranges(comm_ranges: Sequence[float] | None) -> list[float] | None:
     if comm_ranges is None:
         return None
-    ranges = [float(r) for r in comm_ranges]
+    try:
+        ranges = [float(r) for r in comm_ranges]
+    except (TypeError, ValueError):
+        ranges = []
     if not ranges or not all(math.isfinite(r) and r > 0.0 for r in ranges):
         raise ValueError(
             f"comm_ranges={comm_ranges!r} must be a non-empty list of radio ranges > 0 (metres)"

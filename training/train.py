@@ -97,8 +97,12 @@ class Timing:
     def __init__(self) -> None:
         self.rollout_s = 0.0
         self.update_s = 0.0
-        self.start = time.perf_counter()
-        self._mark = self.start
+        self.start = self._mark = time.perf_counter()
+        self._in_rollout = False
+
+    def restart(self) -> None:
+        """Start the clock now (training starts; the setup before it is not counted)."""
+        self.start = self._mark = time.perf_counter()
         self._in_rollout = False
 
     def rollout_start(self) -> None:
@@ -133,11 +137,10 @@ def _timing_callback(timing: Timing) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
 
     class TimingCallback(BaseCallback):
-        """Feed :class:`Timing` and log ``time/rollout_s`` and ``time/update_s``."""
+        """Feed :class:`Timing`; log ``time/rollout_total_s`` and ``time/update_total_s``."""
 
         def _on_training_start(self) -> None:
-            timing.start = timing._mark = time.perf_counter()
-            timing._in_rollout = False
+            timing.restart()
 
         def _on_rollout_start(self) -> None:
             timing.rollout_start()

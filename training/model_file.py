@@ -167,17 +167,30 @@ def build_network(
     """
     from stable_baselines3.common.policies import ActorCriticPolicy
 
+    network = ActorCriticPolicy(observation, action, lambda _: 0.0, net_arch=list(net_arch))
+    load_weights(network, path, observation, action)
+    network.set_training_mode(False)
+    return network
+
+
+def load_weights(network: Any, path: str | Path, observation: spaces.Box,
+                 action: spaces.Space) -> None:  # fmt: skip
+    """Load a model file's weights into ``network`` (an ``ActorCriticPolicy``).
+
+    Raises:
+        ModelFileError: If the file is unusable, its spaces differ from
+            ``observation`` and ``action``, or its weights do not fit.
+    """
     path = Path(path)
     weights, data = read_model(path)
     check_spaces(path, data, observation, action)
-    network = ActorCriticPolicy(observation, action, lambda _: 0.0, net_arch=list(net_arch))
     try:
         network.load_state_dict(weights, strict=True)
     except RuntimeError as exc:
         detail = " ".join(str(exc).split())[:400]
+        layers = network.mlp_extractor.policy_net
+        widths = [m.out_features for m in layers if hasattr(m, "out_features")]
         raise ModelFileError(
-            f"model file {path}: its weights do not fit the network of its training config "
-            f"(net_arch={list(net_arch)}, {observation.shape[0]} features): {detail}"
+            f"model file {path}: its weights do not fit the network "
+            f"(net_arch={widths}, {observation.shape[0]} features): {detail}"
         ) from None
-    network.set_training_mode(False)
-    return network

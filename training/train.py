@@ -182,33 +182,15 @@ def build_model(config: TrainConfig, tensorboard: str | None = None) -> Any:
         **ppo,
     )
     if config.init_model:
-        try:
-            load_weights(model, config.init_model)
+        from swarm_decision_env.training.model_file import load_weights
+
+        try:  # the optimizer state starts fresh
+            load_weights(model.policy, config.init_model, model.observation_space,
+                         model.action_space)  # fmt: skip
         except Exception:
             venv.close()  # no worker outlives a failed build
             raise
     return model
-
-
-def load_weights(model: Any, path: str | Path) -> None:
-    """Load a model file's policy and value weights into ``model`` (no code from the file runs).
-
-    Raises:
-        ModelFileError: If the file is unusable, or its spaces or weights do not
-            fit ``model``'s network.
-    """
-    from swarm_decision_env.training.model_file import ModelFileError, check_spaces, read_model
-
-    path = Path(path)
-    weights, data = read_model(path)
-    check_spaces(path, data, model.observation_space, model.action_space)
-    try:
-        model.policy.load_state_dict(weights, strict=True)
-    except RuntimeError as exc:
-        detail = " ".join(str(exc).split())[:400]
-        raise ModelFileError(
-            f"init_model {path}: its weights do not fit this run's network: {detail}"
-        ) from None
 
 
 def train(config: TrainConfig, progress: bool = False) -> Path:

@@ -20,7 +20,12 @@ import pandas as pd
 from matplotlib.lines import Line2D
 
 from swarm_decision_env.names import display_name
-from swarm_decision_env.study.learned_findings import ORDER, has_learned, with_correct_time
+from swarm_decision_env.study.learned_findings import (
+    ORDER,
+    has_learned,
+    split_label,
+    with_correct_time,
+)
 from swarm_decision_env.study.plotting import FORMATS, panel_grid, plt, save
 
 ROWS = (
@@ -29,11 +34,6 @@ ROWS = (
     ("conflicts_per_robot", "conflicts / robot"),
 )
 COLORS = dict(zip(ORDER, ("tab:orange", "tab:green", "tab:blue", "tab:red"), strict=True))
-
-
-def _setting(label: str) -> tuple[str, str]:
-    base, _, suffix = label.partition(".")
-    return base, suffix
 
 
 def _one_figure(data: pd.DataFrame, suffix: str, folder: Path,
@@ -86,8 +86,8 @@ def learned_figures(df: pd.DataFrame, folder: Path,
     if not has_learned(df):
         return []
     data = with_correct_time(df)
-    parts = [_setting(lab) for lab in data["label"]]
-    data = data.assign(base=[b for b, _ in parts], suffix=[s for _, s in parts])
+    parts = [split_label(lab) for lab in data["label"]]
+    data = data.assign(base=[b for b, _ in parts], suffix=[s.lstrip(".") for _, s in parts])
     data = data[data["base"].isin(ORDER)]
     paths: list[Path] = []
     for suffix in sorted(set(data["suffix"])):

@@ -25,6 +25,7 @@ import pandas as pd
 
 from swarm_decision_env.constants import TICKS_PER_SECOND
 from swarm_decision_env.names import display_name
+from swarm_decision_env.study.markdown import table_lines
 
 LEARNED = "learned"
 DOL = "division_of_labor"
@@ -53,7 +54,8 @@ def with_correct_time(df: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def _split(label: str) -> tuple[str, str]:
+def split_label(label: str) -> tuple[str, str]:
+    """Split a label into policy and setting: ``"learned.hard"`` -> ``("learned", ".hard")``."""
     base, _, suffix = label.partition(".")
     return base, f".{suffix}" if suffix else ""
 
@@ -62,8 +64,8 @@ def comparison_table(df: pd.DataFrame, suffix: str = "") -> list[list[str]]:
     """Rows of the comparison at one quality setting: policy, N, R and the six columns."""
     data = with_correct_time(df)
     rows = []
-    keyed = data.assign(base=[_split(lab)[0] for lab in data["label"]],
-                        suffix=[_split(lab)[1] for lab in data["label"]])  # fmt: skip
+    keyed = data.assign(base=[split_label(lab)[0] for lab in data["label"]],
+                        suffix=[split_label(lab)[1] for lab in data["label"]])  # fmt: skip
     keyed = keyed[keyed["suffix"] == suffix]
     order = {name: i for i, name in enumerate(ORDER)}
     groups = keyed.groupby(["base", "n_robots", "comm_range"])
@@ -141,11 +143,6 @@ def statements(df: pd.DataFrame) -> list[tuple[str, str, str]]:
     return out
 
 
-def _table(header: list[str], rows: list[list[str]]) -> list[str]:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return lines + ["| " + " | ".join(r) + " |" for r in rows]
-
-
 def learned_section(df: pd.DataFrame) -> list[str]:
     """The report's "Learned policy against the strategies" section, as Markdown lines."""
     if not has_learned(df):
@@ -154,16 +151,16 @@ def learned_section(df: pd.DataFrame) -> list[str]:
              "Time to correct: median over seeds of the time of the correct consensus; a run "
              "with none (no consensus, or a wrong one) counts as the time limit. The other "
              "columns are medians over seeds too.", ""]  # fmt: skip
-    suffixes = sorted({_split(lab)[1] for lab in df["label"]})
+    suffixes = sorted({split_label(lab)[1] for lab in df["label"]})
     for suffix in suffixes:
-        sub = df[[_split(lab)[1] == suffix for lab in df["label"]]]
+        sub = df[[split_label(lab)[1] == suffix for lab in df["label"]]]
         if sub.empty:
             continue
         rho = f"rho = ({sub['rho_a'].iloc[0]:g}, {sub['rho_b'].iloc[0]:g})"
         name = "default qualities" if not suffix else f"`{suffix[1:]}`"
         lines += [f"### {name.capitalize() if not suffix else name}: {rho}", "",
-                  *_table(HEADER, comparison_table(df, suffix)), ""]  # fmt: skip
-    lines += ["### Statements", "", *_table(
+                  *table_lines(HEADER, comparison_table(df, suffix)), ""]  # fmt: skip
+    lines += ["### Statements", "", *table_lines(
         ["#", "statement", "verdict", "evidence"],
         [[str(i + 1), s, f"**{v}**", e] for i, (s, v, e) in enumerate(statements(df))],
     ), ""]  # fmt: skip

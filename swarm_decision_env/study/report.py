@@ -12,9 +12,7 @@ rows with one add the section "Scenarios beyond the study"
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 
@@ -30,18 +28,12 @@ from swarm_decision_env.study.figures import (
 )
 from swarm_decision_env.study.findings import check_all, prepare
 from swarm_decision_env.study.learned_findings import learned_section
+from swarm_decision_env.study.markdown import markdown_table
 from swarm_decision_env.study.results import ResultsDir, env_columns
 from swarm_decision_env.study.scenario_figures import has_scenarios
 from swarm_decision_env.study.scenario_findings import scenario_section
 
 REPORT = "report.md"
-
-
-def markdown_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
-    """Return a GitHub-flavoured Markdown table."""
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(lines)
 
 
 def _share_true(column: pd.Series) -> float:

@@ -20,14 +20,10 @@ import math
 import pandas as pd
 
 from swarm_decision_env.names import display_name
+from swarm_decision_env.study.markdown import table_lines
 from swarm_decision_env.study.scenario_figures import policies_in_order, scenario_rows
 
 SLOWER = 1.5  # a median time at least this many times as long counts as slower
-
-
-def _table(header: list[str], rows: list[list[str]]) -> list[str]:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    return lines + ["| " + " | ".join(r) + " |" for r in rows]
 
 
 def _rate(values: pd.Series) -> float:
@@ -83,7 +79,7 @@ def _stubborn(data: pd.DataFrame) -> list[str]:
         "### Stubborn robots", "",
         "Correct rate and median convergence time (a run that did not converge counts as the "
         "time limit) as the share of stubborn robots backing the worse site grows.", "",
-        *_table(header, table), "",
+        *table_lines(header, table), "",
         "Each cell: correct rate / median time (s).", "",
         "Statement 1, stubborn robots lower the correct rate or slow the decision (correct "
         f"rate lower, or median time x{SLOWER} or more, at the largest share):", "",
@@ -110,7 +106,7 @@ def _swap(data: pd.DataFrame) -> list[str]:
         "### Sites that swap qualities", "",
         f"Site changes: {', '.join(sorted(set(sub['site_changes'])))} (time:rho_a:rho_b). "
         "Re-convergence time: from the change to the first consensus on the new better site.",
-        "", *_table(header, table), "",
+        "", *table_lines(header, table), "",
         "Statement 2, the swarm re-converges on the new better site in most runs:", "",
         *verdicts, "",
     ]  # fmt: skip
@@ -140,7 +136,7 @@ def _crash(data: pd.DataFrame) -> list[str]:
         "### Crashed robots", "",
         f"Failures: {', '.join(sorted(set(crash['failures'])))} (kind:amount@time_s); crashed "
         "robots stay in the arena as obstacles and leave the vote.", "",
-        *_table(header, table), "",
+        *table_lines(header, table), "",
         "Statement 3, crashes leave the decision intact (correct rate within 10 points, median "
         f"time at most x{SLOWER}):", "",
         *verdicts, "",

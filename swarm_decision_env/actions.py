@@ -31,6 +31,7 @@ robot where there is one):
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -114,6 +115,19 @@ def _clip_actions(
     return -1, -1, o_move, o_bc, o_belief, o_put, o_pv, o_get, o_op
 
 
+@functools.lru_cache(maxsize=64)
+def _field_shapes(
+    n: int, keys: int
+) -> tuple[tuple[tuple[int, ...], tuple[tuple[int, ...], ...]], ...]:
+    """Per field of ``_FIELDS``: its shape for ``n`` robots and the shapes it may come in."""
+    out = []
+    for name, tail, _ in _FIELDS:
+        shape = (n, keys) if tail == "K" else (n, *tail)
+        allowed = (shape, (n, 1)) if name == "belief" else (shape,)  # the space's (1,)
+        out.append((shape, allowed))
+    return tuple(out)
+
+
 def action_space(keys: int) -> spaces.Dict:
     """Build the action space of one robot with ``keys`` stigmergy keys."""
     return spaces.Dict(
@@ -172,26 +186,29 @@ class SwarmAction:
             keys: Number of stigmergy keys.
         """
         n = len(agents)
+        shapes = _field_shapes(n, keys)
         arrays = []
-        for name, tail, dtype in _FIELDS:
-            shape = (n, keys) if tail == "K" else (n, *tail)
-            allowed = [shape, (n, 1)] if name == "belief" else [shape]  # the space's (1,)
-            try:
-                raw = np.asarray(getattr(self, name))
-            except (TypeError, ValueError) as err:  # ragged nested sequences
-                raise ValueError(f"action field {name!r} is not an array: {err}") from None
+        for (name, _, dtype), (shape, allowed) in zip(_FIELDS, shapes, strict=True):
+            raw = getattr(self, name)
+            if type(raw) is not np.ndarray:
+                try:
+                    raw = np.asarray(raw)
+                except (TypeError, ValueError) as err:  # ragged nested sequences
+                    raise ValueError(f"action field {name!r} is not an array: {err}") from None
             if raw.dtype.kind not in _NUMERIC_KINDS:
                 raise TypeError(
                     f"action field {name!r} must hold numbers (bool, int or float), got dtype "
                     f"{raw.dtype}"
                 )
-            if raw.shape not in allowed:
-                expected = " or ".join(str(a) for a in allowed)
-                raise ValueError(
-                    f"action field {name!r} has shape {raw.shape}, expected {expected} "
-                    f"({n} robots, {keys} stigmergy keys)"
-                )
-            arrays.append(raw.astype(dtype, copy=False).reshape(shape))
+            if raw.shape != shape:
+                if raw.shape not in allowed:
+                    expected = " or ".join(str(a) for a in allowed)
+                    raise ValueError(
+                        f"action field {name!r} has shape {raw.shape}, expected {expected} "
+                        f"({n} robots, {keys} stigmergy keys)"
+                    )
+                raw = raw.reshape(shape)
+            arrays.append(raw.astype(dtype, copy=False))
         clean = _clip_actions(*arrays)
         if clean[0] >= 0:
             field, robot = ACTION_KEYS[clean[1]], int(clean[0])

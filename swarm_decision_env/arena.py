@@ -138,6 +138,17 @@ class Floor:
         """The tile grid, indexed [row (y), column (x)]; None for the Bernoulli floor."""
         return self._tiles
 
+    @property
+    def rho(self) -> np.ndarray:
+        """The reading probabilities per zone: (grey, rho_A, rho_B), indexed by zone."""
+        return self._rho
+
+    def uniform_draws(self, points: int, rng: np.random.Generator) -> np.ndarray:
+        """Draw what :meth:`read` draws for ``points`` points (none for the tile floor)."""
+        if self._tiles is None:
+            return rng.random(points)
+        return np.empty(0)
+
     def read(self, points: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Return the ground reading (1 white, 0 black, 0.5 grey) under each point.
 
@@ -150,7 +161,7 @@ class Floor:
         """
         flat = np.ascontiguousarray(points, np.float64).reshape(-1, 2)
         if self._tiles is None:
-            u = rng.random(flat.shape[0])
+            u = self.uniform_draws(flat.shape[0], rng)
             out = _bernoulli_reading(flat, u, self._arena.zone_edge, self._rho)
         else:
             out = _tile_reading(
@@ -159,19 +170,35 @@ class Floor:
         return out.reshape(points.shape[:-1])
 
 
+@njit(cache=True, inline="always")
+def bernoulli_point(y: float, u: float, edge: float, rho: np.ndarray) -> float:
+    """The Bernoulli floor's reading at height ``y`` for the uniform draw ``u``."""
+    if y > edge:
+        return 1.0 if u < rho[ZONE_A] else 0.0
+    if y < -edge:
+        return 1.0 if u < rho[ZONE_B] else 0.0
+    return GREY
+
+
+@njit(cache=True, inline="always")
+def tile_point(x: float, y: float, tiles: np.ndarray, half: float, edge: float,
+               size: float) -> float:  # fmt: skip
+    """The tile floor's reading at ``(x, y)`` (grey in the nest, also under a straddling tile)."""
+    if -edge <= y <= edge:
+        return GREY
+    n_tiles = tiles.shape[0]
+    col = min(max(int(math.floor((x + half) / size)), 0), n_tiles - 1)
+    row = min(max(int(math.floor((y + half) / size)), 0), n_tiles - 1)
+    return tiles[row, col]
+
+
 @njit(cache=True)
 def _bernoulli_reading(
     points: np.ndarray, u: np.ndarray, edge: float, rho: np.ndarray
 ) -> np.ndarray:
     out = np.empty(points.shape[0], np.float32)
     for i in range(points.shape[0]):
-        y = points[i, 1]
-        if y > edge:
-            out[i] = 1.0 if u[i] < rho[ZONE_A] else 0.0
-        elif y < -edge:
-            out[i] = 1.0 if u[i] < rho[ZONE_B] else 0.0
-        else:
-            out[i] = GREY
+        out[i] = bernoulli_point(points[i, 1], u[i], edge, rho)
     return out
 
 
@@ -179,13 +206,7 @@ def _bernoulli_reading(
 def _tile_reading(
     points: np.ndarray, tiles: np.ndarray, half: float, edge: float, size: float
 ) -> np.ndarray:
-    n_tiles = tiles.shape[0]
     out = np.empty(points.shape[0], np.float32)
     for i in range(points.shape[0]):
-        if -edge <= points[i, 1] <= edge:  # the nest, also under a straddling tile
-            out[i] = GREY
-            continue
-        col = min(max(int(math.floor((points[i, 0] + half) / size)), 0), n_tiles - 1)
-        row = min(max(int(math.floor((points[i, 1] + half) / size)), 0), n_tiles - 1)
-        out[i] = tiles[row, col]
+        out[i] = tile_point(points[i, 0], points[i, 1], tiles, half, edge, size)
     return out

@@ -106,3 +106,25 @@ def body_velocity(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Return forward speed (m/s) and turn rate (rad/s) of a differential drive."""
     return 0.5 * (left + right), (right - left) / wheel_distance
+
+
+@njit(cache=True)
+def drive_command(
+    move: np.ndarray, turning: np.ndarray, max_speed: float, wheel_distance: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Turn unit goal vectors into the body's forward speed and turn rate in one call.
+
+    The same as ``body_velocity(*wheel_speeds(move * max_speed, turning,
+    max_speed), wheel_distance)``, bit for bit.
+
+    Args:
+        move: Goal vectors in units of the max speed, robot frame, shape (N, 2).
+        turning: Turning mechanism of each robot, updated in place.
+        max_speed: Wheel speed limit in m/s.
+        wheel_distance: Distance between the wheels in m.
+
+    Returns:
+        Forward speed (m/s) and turn rate (rad/s), each of shape (N,).
+    """
+    left, right = wheel_speeds(move * max_speed, turning, max_speed)
+    return 0.5 * (left + right), (right - left) / wheel_distance

@@ -13,7 +13,7 @@ from pettingzoo import ParallelEnv
 from swarm_decision_env.actions import SwarmAction, action_space
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.constants import OPINION_NAMES, ZONE_NAMES
-from swarm_decision_env.metrics import MetricsTracker, avoiding
+from swarm_decision_env.metrics import MetricsTracker
 from swarm_decision_env.observation import ObservationLayout, fill_observations
 from swarm_decision_env.placement import start_poses
 from swarm_decision_env.scenarios import task_for
@@ -266,7 +266,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         self._heading_change = np.zeros(n)
         batch = self._batch(
             opinions=np.zeros(n, np.int8), rewards=0.0, terminated=False, truncated=False,
-            avoid=avoiding(self.world.readings.proximity), episode=None,
+            avoid=self.world.readings.avoiding, episode=None,
         )  # fmt: skip
         self._last = batch
         if self.render_mode == "human":
@@ -329,7 +329,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         readings = world.step(action)
         self._displacement = world.positions - position_before
         self._heading_change = world.headings - heading_before
-        avoid = avoiding(readings.proximity)
+        avoid = readings.avoiding
         verdict = self.task.end_tick(world, action, avoid, conflicts_before)
         if verdict.episode is not None:
             self.agents = []
@@ -363,7 +363,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             contact=world.readings.contact,
             conflicts=world.replicas.conflicts.copy(),
             opinion=np.asarray(opinions, np.int8).copy(),
-            zone=world.zones(),
+            zone=world.readings.zone.copy(),
             position=world.positions.copy(),
             heading=world.headings.copy(),
             episode=episode,

@@ -35,7 +35,8 @@ def obstacle_vector(proximity: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _avoiding_rows(p: np.ndarray) -> np.ndarray:
+def avoiding_rows(p: np.ndarray) -> np.ndarray:
+    """:func:`avoiding` on readings of shape (N, 8) (float32 or float64), shape (N,)."""
     out = np.empty(p.shape[0], np.bool_)
     for i in range(p.shape[0]):
         vx = 0.0
@@ -52,7 +53,7 @@ def _avoiding_rows(p: np.ndarray) -> np.ndarray:
 def avoiding(proximity: np.ndarray) -> np.ndarray:
     """Apply the study's avoidance predicate to proximity readings of shape (..., 8)."""
     p = np.asarray(proximity, np.float64)
-    return _avoiding_rows(p.reshape(-1, 8)).reshape(p.shape[:-1])
+    return avoiding_rows(p.reshape(-1, 8)).reshape(p.shape[:-1])
 
 
 def consensus_of(opinions: np.ndarray) -> int:

@@ -87,6 +87,18 @@ def _fill_packets(
 
 
 @njit(cache=True)
+def _queue_broadcasts(
+    tags: np.ndarray, values: np.ndarray, pending: np.ndarray, q_tag: np.ndarray,
+    q_value: np.ndarray,
+) -> None:  # fmt: skip
+    for i in range(tags.shape[0]):
+        if tags[i] != TAG_NONE:
+            pending[i] = True
+            q_tag[i] = tags[i]
+            q_value[i] = values[i]
+
+
+@njit(cache=True)
 def _hear_broadcasts(
     indptr: np.ndarray, indices: np.ndarray, lost: np.ndarray,
     o_tag: np.ndarray, o_value: np.ndarray, heard: np.ndarray,
@@ -134,10 +146,7 @@ class Radio:
 
     def queue_broadcasts(self, tags: np.ndarray, values: np.ndarray) -> None:
         """Queue one belief broadcast per robot whose tag is not TAG_NONE (latest wins)."""
-        mask = tags != TAG_NONE
-        self.bc_pending[mask] = True
-        self.bc_tag[mask] = tags[mask]
-        self.bc_value[mask] = values[mask]
+        _queue_broadcasts(tags, values, self.bc_pending, self.bc_tag, self.bc_value)
 
     def exchange(
         self, indptr: np.ndarray, indices: np.ndarray, replicas: Replicas,

@@ -26,8 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
-from swarm_decision_env.arena import Arena
-from swarm_decision_env.constants import ROBOT_RADIUS, ZONE_NEST
+from swarm_decision_env.arena import Arena, bernoulli_point, tile_point
+from swarm_decision_env.constants import ROBOT_RADIUS, ZONE_A, ZONE_B, ZONE_NEST
 from swarm_decision_env.neighbors import neighbour_lists
 
 N_PROXIMITY = 8
@@ -272,3 +272,62 @@ def _beacons(pos: np.ndarray, beacons: np.ndarray, zones: np.ndarray, reach: flo
 def beacon_heard(pos: np.ndarray, arena: Arena) -> np.ndarray:
     """Return the zone whose beacon each robot hears (ZONE_NEST if none), shape (N,)."""
     return _beacons(pos, arena.beacons, arena.beacon_zone, arena.beacon_range)
+
+
+@njit(cache=True)
+def ground_beacon_zone_kernel(
+    pos: np.ndarray, heading: np.ndarray, u: np.ndarray, rho: np.ndarray, tiles: np.ndarray,
+    half: float, edge: float, tile_size: float, beacons: np.ndarray, beacon_zone: np.ndarray,
+    beacon_reach: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The ground readings, the beacon heard and the zone of every robot in one pass.
+
+    The same values as ``Floor.read(ground_points(pos, heading), rng)``,
+    :func:`beacon_heard` and ``Arena.zone_of(pos)``, without their calls.
+
+    Args:
+        pos: Robot centres, shape (N, 2).
+        heading: Headings in radians, shape (N,).
+        u: The Bernoulli floor's 4 N uniform draws (robot by robot, sensor by
+            sensor: ``Floor.uniform_draws``); empty for the tile floor.
+        rho: ``Floor.rho``.
+        tiles: The tile grid (used when ``u`` is empty).
+        half: Half the arena's side.
+        edge: |y| of the zone edges.
+        tile_size: Tile edge in metres.
+        beacons: Beacon positions, shape (B, 2).
+        beacon_zone: Each beacon's zone, shape (B,).
+        beacon_reach: Beacon range in metres.
+
+    Returns:
+        Ground readings (N, 4) float32, beacon zones (N,) int8, zones (N,) int8.
+    """
+    n = pos.shape[0]
+    ground = np.empty((n, N_GROUND), np.float32)
+    beacon = np.full(n, ZONE_NEST, np.int8)
+    zone = np.full(n, ZONE_NEST, np.int8)
+    bernoulli = u.shape[0] > 0
+    r2 = beacon_reach * beacon_reach
+    for i in range(n):
+        c = math.cos(heading[i])
+        s = math.sin(heading[i])
+        for k in range(N_GROUND):
+            gx = GROUND_SENSORS[k, 0]
+            gy = GROUND_SENSORS[k, 1]
+            x = pos[i, 0] + c * gx - s * gy
+            y = pos[i, 1] + s * gx + c * gy
+            if bernoulli:
+                ground[i, k] = bernoulli_point(y, u[i * N_GROUND + k], edge, rho)
+            else:
+                ground[i, k] = tile_point(x, y, tiles, half, edge, tile_size)
+        for b in range(beacons.shape[0]):
+            dx = pos[i, 0] - beacons[b, 0]
+            dy = pos[i, 1] - beacons[b, 1]
+            if dx * dx + dy * dy <= r2:
+                beacon[i] = beacon_zone[b]
+                break
+        if pos[i, 1] > edge:
+            zone[i] = ZONE_A
+        elif pos[i, 1] < -edge:
+            zone[i] = ZONE_B
+    return ground, beacon, zone

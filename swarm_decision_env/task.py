@@ -132,7 +132,7 @@ class DecisionTask:
         conflicts = world.replicas.conflicts
         reward = (
             cfg.reward_time
-            + cfg.reward_avoidance * float(avoid.sum()) / n
+            + cfg.reward_avoidance * float(np.count_nonzero(avoid)) / n
             + cfg.reward_conflict * (int(conflicts.sum()) - conflicts_before) / n
             + cfg.reward_radio_byte * float(sent.sum()) / n
         )

@@ -15,7 +15,8 @@ from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.arena import Arena, Floor
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.constants import WHEEL_DISTANCE
-from swarm_decision_env.drive import body_velocity, wheel_speeds
+from swarm_decision_env.drive import drive_command
+from swarm_decision_env.metrics import avoiding_rows
 from swarm_decision_env.neighbors import neighbour_lists
 from swarm_decision_env.physics import SwarmPhysics
 from swarm_decision_env.physics_fast import FastSwarmPhysics
@@ -23,8 +24,7 @@ from swarm_decision_env.placement import place_robots
 from swarm_decision_env.radio import Radio
 from swarm_decision_env.sensors import (
     SENSING_REACH,
-    beacon_heard,
-    ground_points,
+    ground_beacon_zone_kernel,
     light_kernel,
     occluder_reach,
     proximity_kernel,
@@ -58,6 +58,9 @@ class Readings:
         ground: Ground readings, shape (N, 4).
         beacon: Zone of the beacon heard (0 none, 1 A, 2 B), shape (N,).
         contact: Physical contact with a robot or a wall, shape (N,).
+        avoiding: The study's avoidance predicate on ``proximity``, shape (N,)
+            (:func:`swarm_decision_env.metrics.avoiding`).
+        zone: Ground-truth zone of each robot (0 nest, 1 A, 2 B), shape (N,).
     """
 
     proximity: np.ndarray
@@ -65,6 +68,8 @@ class Readings:
     ground: np.ndarray
     beacon: np.ndarray
     contact: np.ndarray
+    avoiding: np.ndarray
+    zone: np.ndarray
 
 
 class World:
@@ -101,6 +106,7 @@ class World:
         self._light_quirk = "light_index" in quirks
         self._inside_miss = "proximity_inside_miss" in quirks
         self._sensing_reach = max(SENSING_REACH, occluder_reach(self.arena.half))
+        self._no_tiles = np.zeros((0, 0))
         handler = config.conflict_handler
         if isinstance(handler, str):
             if "keep_local_on_equal" in quirks:
@@ -141,8 +147,8 @@ class World:
         return self.physics.headings
 
     def zones(self) -> np.ndarray:
-        """Ground-truth zone of each robot (0 nest, 1 A, 2 B)."""
-        return self.arena.zone_of(self.physics.positions)
+        """Ground-truth zone of each robot (0 nest, 1 A, 2 B), a copy."""
+        return self.readings.zone.copy()
 
     def step(self, action: SwarmAction) -> Readings:
         """Advance one tick: local stigmergy ops, motion, radio, then sensing.
@@ -157,8 +163,7 @@ class World:
         self.replicas.put(action.put, action.put_value)
         self.replicas.get(action.get)
         self.radio.queue_broadcasts(action.broadcast, action.belief)
-        left, right = wheel_speeds(action.move * cfg.max_speed, self.turning, cfg.max_speed)
-        forward, turn = body_velocity(left, right, WHEEL_DISTANCE)
+        forward, turn = drive_command(action.move, self.turning, cfg.max_speed, WHEEL_DISTANCE)
         self.physics.step(forward, turn)
         indptr, indices = neighbour_lists(self.physics.positions, cfg.comm_range, self.arena.half)
         self.radio.exchange(indptr, indices, self.replicas, self.rng, self.silent, self.deaf)
@@ -170,14 +175,23 @@ class World:
         pos = self.physics.positions
         heading = self.physics.headings
         wall = self.arena.wall_face
-        indptr, indices = neighbour_lists(pos, self._sensing_reach, self.arena.half)
+        arena, floor = self.arena, self.floor
+        indptr, indices = neighbour_lists(pos, self._sensing_reach, arena.half)
         proximity, contact = proximity_kernel(
             pos, heading, wall, self._inside_miss, indptr, indices
         )
+        tiles = floor.tiles
+        ground, beacon, zone = ground_beacon_zone_kernel(
+            pos, heading, floor.uniform_draws(4 * pos.shape[0], self.rng), floor.rho,
+            self._no_tiles if tiles is None else tiles, arena.half, arena.zone_edge,
+            self.config.tile_size, arena.beacons, arena.beacon_zone, arena.beacon_range,
+        )  # fmt: skip
         return Readings(
             proximity=proximity,
-            light=light_kernel(pos, heading, self.arena.light, self._light_quirk, indptr, indices),
-            ground=self.floor.read(ground_points(pos, heading), self.rng),
-            beacon=beacon_heard(pos, self.arena),
+            light=light_kernel(pos, heading, arena.light, self._light_quirk, indptr, indices),
+            ground=ground,
+            beacon=beacon,
             contact=contact,
+            avoiding=avoiding_rows(proximity),
+            zone=zone,
         )

@@ -114,3 +114,20 @@ def test_idle_robots_do_not_move(placed_env) -> None:
     for _ in range(20):
         batch = env.step_batch(idle(env))
     np.testing.assert_array_equal(batch.position, positions)
+
+
+def test_drive_command_equals_wheel_speeds_then_body_velocity() -> None:
+    """The world's one-call drive gives the two-step conversion's values bit for bit."""
+    from swarm_decision_env.constants import WHEEL_DISTANCE
+    from swarm_decision_env.drive import body_velocity, drive_command
+
+    rng = np.random.default_rng(2)
+    move = rng.uniform(-1.0, 1.0, (400, 2))
+    start = rng.integers(0, 3, 400).astype(np.int8)
+    a, b = start.copy(), start.copy()
+    forward, turn = drive_command(move, a, V, WHEEL_DISTANCE)
+    left, right = wheel_speeds(move * V, b, V)
+    expected_forward, expected_turn = body_velocity(left, right, WHEEL_DISTANCE)
+    np.testing.assert_array_equal(forward, expected_forward)
+    np.testing.assert_array_equal(turn, expected_turn)
+    np.testing.assert_array_equal(a, b)

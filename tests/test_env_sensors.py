@@ -338,3 +338,29 @@ def test_beacons_scale_with_the_arena() -> None:
     assert big.beacon_range == pytest.approx(2.0 * study.beacon_range)
     np.testing.assert_allclose(study.beacons[:5, 1], 2.2)
     np.testing.assert_allclose(study.beacons[:5, 0], -1.8 + 0.9 * np.arange(5))
+
+
+@pytest.mark.parametrize("floor", ["bernoulli", "tiles"])
+def test_fused_ground_beacon_zone_kernel_equals_the_separate_reads(floor: str) -> None:
+    """The world's one-pass kernel gives what Floor.read, beacon_heard and zone_of give."""
+    from swarm_decision_env import swarm_decision_v0
+    from swarm_decision_env.sensors import beacon_heard, ground_beacon_zone_kernel, ground_points
+
+    env = swarm_decision_v0.parallel_env(n_robots=2, floor=floor, rho_a=0.7, rho_b=0.3)
+    env.reset(seed=1)
+    world = env.unwrapped.world
+    arena, floor_model = world.arena, world.floor
+    rng = np.random.default_rng(5)
+    pos = rng.uniform(-HALF + 0.08, HALF - 0.08, (500, 2))
+    heading = rng.uniform(-math.pi, math.pi, 500)
+    tiles = floor_model.tiles if floor_model.tiles is not None else np.zeros((0, 0))
+    ground, beacon, zone = ground_beacon_zone_kernel(
+        pos, heading, floor_model.uniform_draws(4 * 500, np.random.default_rng(9)),
+        floor_model.rho, tiles, arena.half, arena.zone_edge, 0.1, arena.beacons,
+        arena.beacon_zone, arena.beacon_range,
+    )  # fmt: skip
+    expected = floor_model.read(ground_points(pos, heading), np.random.default_rng(9))
+    np.testing.assert_array_equal(ground, expected)
+    np.testing.assert_array_equal(beacon, beacon_heard(pos, arena))
+    np.testing.assert_array_equal(zone, arena.zone_of(pos))
+    assert ground.dtype == np.float32 and beacon.dtype == zone.dtype == np.int8

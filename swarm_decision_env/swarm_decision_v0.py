@@ -2,7 +2,8 @@
 
 ``parallel_env(**kwargs)`` is the PettingZoo ParallelEnv; ``raw_env`` its AEC
 form through ``parallel_to_aec``; ``env`` adds the usual out-of-bounds and
-order-enforcing wrappers. Bump the suffix when behaviour changes.
+order-enforcing wrappers; ``vector_env`` is the Gymnasium vector env over
+env copies, one sub-env per robot. Bump the suffix when behaviour changes.
 
 Importing this module (any import of ``swarm_decision_env`` does) registers
 both forms in PettingZoo's registry under ``swarm_decision_v0``::
@@ -22,12 +23,32 @@ from pettingzoo.utils import wrappers
 from pettingzoo.utils.conversions import parallel_to_aec
 from pettingzoo.utils.env import AECEnv
 
+from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.validation import check_int
+from swarm_decision_env.vector import SwarmVectorEnv
 
 
 def parallel_env(**kwargs: Any) -> SwarmDecisionEnv:
     """Return the ParallelEnv; every keyword is a field of ``EnvConfig``."""
     return SwarmDecisionEnv(**kwargs)
+
+
+def vector_env(copies: int = 1, workers: int = 1, **kwargs: Any) -> SwarmVectorEnv:
+    """Return a Gymnasium ``VectorEnv`` of ``copies`` swarms, every robot one sub-env.
+
+    Args:
+        copies: Env copies K, each of ``n_robots`` robots (default 20).
+        workers: Processes the copies run in (1: this process).
+        **kwargs: Every other ``EnvConfig`` field, shared by the copies.
+
+    See :class:`swarm_decision_env.vector.SwarmVectorEnv` (copies of
+    different sizes, seeding, auto-reset, infos).
+    """
+    check_int("copies", copies, 1)
+    n = kwargs.pop("n_robots", EnvConfig.n_robots)
+    check_int("n_robots", n, 1)
+    return SwarmVectorEnv([n] * copies, workers=workers, **kwargs)
 
 
 def raw_env(**kwargs: Any) -> AECEnv:
@@ -65,4 +86,4 @@ def _register() -> None:
 
 _register()
 
-__all__ = ["ENV_ID", "env", "parallel_env", "raw_env"]
+__all__ = ["ENV_ID", "env", "parallel_env", "raw_env", "vector_env"]

@@ -22,11 +22,8 @@ and env seed) from its own generator, so a seeded run repeats.
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import traceback
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from multiprocessing.connection import Connection
 from typing import Any
 
 import gymnasium as gym
@@ -38,6 +35,7 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
+from swarm_decision_env.copy_pool import CopyPool, split_copies  # noqa: F401 - split_copies: re-exported
 from swarm_decision_env.training.wrappers import LearnableSwarmEnv
 from swarm_decision_env.validation import check_int
 
@@ -63,8 +61,11 @@ class CopyStep:
     episode: dict[str, Any] | None
 
 
-class CopyGroup:
-    """Copies stepped one after the other in one process.
+class LearnableCopies:
+    """Copies of the learnable env stepped one after the other in one process.
+
+    The :class:`~swarm_decision_env.copy_pool.CopyPool` group of
+    :class:`SwarmVecEnv`.
 
     Args:
         env_kwargs: Keywords of :class:`LearnableSwarmEnv` shared by the copies.
@@ -99,56 +100,6 @@ class CopyGroup:
             env.close()
 
 
-def _worker(conn: Connection, env_kwargs: Mapping[str, Any], sizes: Sequence[int]) -> None:
-    """Serve ``(command, data)`` on ``conn``: reset, step, close; errors go back as text."""
-    group: CopyGroup | None = None
-    try:
-        group = CopyGroup(env_kwargs, sizes)
-        conn.send(("ok", None))
-        while True:
-            command, data = conn.recv()
-            if command == "close":
-                break
-            method = group.step if command == "step" else group.reset
-            conn.send(("ok", method(data)))
-    except (EOFError, KeyboardInterrupt):
-        pass
-    except Exception:  # noqa: BLE001 - the trainer re-raises it with the traceback
-        conn.send(("error", traceback.format_exc()))
-    finally:
-        if group is not None:
-            group.close()
-        conn.close()
-
-
-def _receive(conn: Connection) -> Any:
-    try:
-        status, data = conn.recv()
-    except EOFError:
-        raise RuntimeError("a SwarmVecEnv worker died without a reply") from None
-    if status == "error":
-        raise RuntimeError(f"a SwarmVecEnv worker failed:\n{data}")
-    return data
-
-
-def split_copies(sizes: Sequence[int], workers: int) -> list[list[int]]:
-    """Assign copies to workers so the robots per worker are as even as possible.
-
-    Largest copy first, each to the worker with the fewest robots so far (a
-    copy's tick costs about in proportion to its N at these sizes).
-
-    Returns:
-        One list of copy indices per worker (none empty), each in copy order.
-    """
-    load = [0] * min(workers, len(sizes))
-    groups: list[list[int]] = [[] for _ in load]
-    for i in sorted(range(len(sizes)), key=lambda i: -sizes[i]):
-        w = int(np.argmin(load))
-        groups[w].append(i)
-        load[w] += sizes[i]
-    return [sorted(g) for g in groups]
-
-
 class SwarmVecEnv(VecEnv):
     """An SB3 ``VecEnv`` with one sub-env per robot of several env copies.
 
@@ -157,7 +108,7 @@ class SwarmVecEnv(VecEnv):
             env keywords); ``n_robots`` is taken from ``sizes``.
         sizes: Swarm size of each copy (one copy per entry).
         workers: Processes the copies run in (1: in this process). Copies are
-            split between them by :func:`split_copies`.
+            split between them by :func:`~swarm_decision_env.copy_pool.split_copies`.
         start_method: ``multiprocessing`` start method of the workers
             (default: ``"forkserver"`` where available, else ``"spawn"``).
 
@@ -189,57 +140,14 @@ class SwarmVecEnv(VecEnv):
         probe.close()
         super().__init__(int(self.offsets[-1]), obs_space, act_space)
         self.render_mode = None
-        self._group: CopyGroup | None = None
-        self._conns: list[Connection] = []
-        self._procs: list[Any] = []
         self._actions: np.ndarray | None = None
-        self._closed = False
-        self._groups = split_copies(self.sizes, workers)
-        if workers == 1 or len(self.sizes) == 1:
-            self._groups = [list(range(len(self.sizes)))]
-            self._group = CopyGroup(kwargs, self.sizes)
-        else:
-            method = start_method or (
-                "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-            )
-            ctx: Any = mp.get_context(method)
-            for group in self._groups:
-                parent, child = ctx.Pipe()
-                proc = ctx.Process(
-                    target=_worker, args=(child, kwargs, [self.sizes[i] for i in group]),
-                    daemon=True,
-                )  # fmt: skip
-                proc.start()
-                child.close()
-                self._conns.append(parent)
-                self._procs.append(proc)
-            try:
-                for conn in self._conns:
-                    _receive(conn)  # the copies are built
-            except RuntimeError:
-                self.close()
-                raise
+        self._pool = CopyPool(
+            LearnableCopies, (kwargs,), self.sizes, workers, start_method, "SwarmVecEnv"
+        )
 
     def _call(self, command: str, per_copy: Sequence[Any]) -> list[Any]:
         """Send each worker its copies' part of ``per_copy``; return results in copy order."""
-        if self._group is not None:
-            method = self._group.step if command == "step" else self._group.reset
-            return list(method(per_copy))
-        if self._closed:
-            raise RuntimeError("the SwarmVecEnv is closed")
-        try:
-            for conn, group in zip(self._conns, self._groups, strict=True):
-                conn.send((command, [per_copy[i] for i in group]))
-            results: list[Any] = [None] * len(self.sizes)
-            for conn, group in zip(self._conns, self._groups, strict=True):
-                for i, result in zip(group, _receive(conn), strict=True):
-                    results[i] = result
-        except (RuntimeError, OSError) as exc:  # a worker failed or died: stop them all
-            self.close()
-            if isinstance(exc, RuntimeError):
-                raise
-            raise RuntimeError(f"a SwarmVecEnv worker is gone ({exc!r})") from exc
-        return results
+        return self._pool.call(command, per_copy)
 
     def reset(self) -> VecEnvObs:
         """Reset every copy (copy i with the stored seed + i, if one was set).
@@ -300,23 +208,7 @@ class SwarmVecEnv(VecEnv):
 
     def close(self) -> None:
         """Close the copies and stop the workers."""
-        if self._closed:
-            return
-        self._closed = True
-        if self._group is not None:
-            self._group.close()
-        for conn in self._conns:
-            try:
-                conn.send(("close", None))
-            except (BrokenPipeError, EOFError, OSError):
-                pass
-        for proc in self._procs:
-            proc.join(timeout=10)
-            if proc.is_alive():
-                proc.terminate()
-                proc.join(timeout=5)
-        for conn in self._conns:
-            conn.close()
+        self._pool.close()
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         """Return ``render_mode`` (None) per sub-env; other attributes are not shared."""

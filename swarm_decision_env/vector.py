@@ -1,0 +1,296 @@
+"""A Gymnasium ``VectorEnv`` in which every robot of K env copies is one sub-env.
+
+:class:`SwarmVectorEnv` holds K copies of the swarm env (they may differ in
+N) and presents their robots as ``num_envs = sum(N)`` sub-envs, each with one
+robot's observation (``single_observation_space``, the env's Box, with the
+bounds of the largest copy) and action (``single_action_space``, the env's
+Dict), as parameter sharing needs: a
+shared policy maps a (M, D) batch of observations to a batch of actions, a
+dict of arrays with M rows (``action_space`` is the Dict space batched). Each
+copy steps through ``step_batch``, so nothing per robot goes through Python
+dicts, and copies can run in ``workers`` processes (one per core), which
+exchange one set of arrays per copy per step with the driver.
+
+Sub-env order: copy by copy, robots in ``possible_agents`` order inside a
+copy. Rewards are each copy's team reward, given to each of its robots.
+
+Episodes end per copy. A copy whose episode ended resets itself in the same
+step (``AutoresetMode.SAME_STEP``): the step returns the new episode's first
+observations, and ``infos`` holds, for that copy's robots, ``final_obs`` (an
+object array of the last observation rows) and ``episode`` (an object array
+of the copy's episode metrics dicts), each with its ``_key`` mask. Every
+step's ``infos`` also holds the per-robot arrays ``avoiding``, ``contact``,
+``conflicts``, ``opinion``, ``zone`` and ``copy`` (the copy's index).
+
+Seeding: ``reset(seed=s)`` starts copy k from seed ``s + k`` (or ``seed[k]``
+for a list); its later episodes continue its own generator, so copy k gives
+exactly what one env seeded the same way gives when reset after each
+episode without a seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from swarm_decision_env.actions import ACTION_KEYS, SwarmAction
+from swarm_decision_env.copy_pool import CopyPool
+from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.validation import check_int
+
+ROBOT_INFO_KEYS = ("avoiding", "contact", "conflicts", "opinion", "zone")
+
+
+@dataclass
+class CopyResult:
+    """What one copy returns for a reset or a step.
+
+    Attributes:
+        observations: The observations to act on next (the new episode's after an end).
+        reward: The copy's team reward (0 on reset).
+        terminated: The episode ended in a consensus on this step.
+        truncated: It ended on the limit.
+        robot_info: The per-robot arrays of :data:`ROBOT_INFO_KEYS`.
+        final_obs: The ended episode's last observations (None if it goes on).
+        episode: The ended episode's metrics (None if it goes on).
+    """
+
+    observations: np.ndarray
+    reward: float
+    terminated: bool
+    truncated: bool
+    robot_info: tuple[np.ndarray, ...]
+    final_obs: np.ndarray | None = None
+    episode: dict[str, Any] | None = None
+
+
+def _robot_info(batch: BatchStep) -> tuple[np.ndarray, ...]:
+    return tuple(getattr(batch, key) for key in ROBOT_INFO_KEYS)
+
+
+class EnvCopies:
+    """Copies of the swarm env stepped one after the other in one process.
+
+    The :class:`~swarm_decision_env.copy_pool.CopyPool` group of
+    :class:`SwarmVectorEnv`.
+
+    Args:
+        env_kwargs: Env keywords shared by the copies (no ``n_robots``).
+        sizes: Swarm size of each copy.
+    """
+
+    def __init__(self, env_kwargs: Mapping[str, Any], sizes: Sequence[int]) -> None:
+        self.envs = [SwarmDecisionEnv(**{**env_kwargs, "n_robots": n}) for n in sizes]
+
+    def reset(self, seeds: Sequence[int | None]) -> list[CopyResult]:
+        """Start every copy's episode with its seed."""
+        out = []
+        for env, seed in zip(self.envs, seeds, strict=True):
+            batch = env.reset_batch(seed=seed)
+            out.append(CopyResult(batch.observations, 0.0, False, False, _robot_info(batch)))
+        return out
+
+    def step(self, actions: Sequence[tuple[np.ndarray, ...]]) -> list[CopyResult]:
+        """Step every copy with its robots' action arrays; reset those that ended."""
+        out = []
+        for env, fields in zip(self.envs, actions, strict=True):
+            batch = env.step_batch(SwarmAction(*fields))
+            result = CopyResult(
+                batch.observations, batch.rewards, batch.terminated, batch.truncated,
+                _robot_info(batch),
+            )  # fmt: skip
+            if batch.episode is not None:
+                result.final_obs = batch.observations
+                result.episode = batch.episode
+                result.observations = env.reset_batch().observations
+            out.append(result)
+        return out
+
+    def close(self) -> None:
+        """Close every copy."""
+        for env in self.envs:
+            env.close()
+
+
+class SwarmVectorEnv(VectorEnv):
+    """A Gymnasium ``VectorEnv`` with one sub-env per robot of several env copies.
+
+    Args:
+        sizes: Swarm size of each copy (one copy per entry), e.g. ``[20] * 64``.
+        workers: Processes the copies run in (1: in this process); copies are
+            split between them by :func:`~swarm_decision_env.copy_pool.split_copies`.
+        start_method: ``multiprocessing`` start method of the workers.
+        **env_kwargs: Env keywords shared by the copies (every field of
+            :class:`~swarm_decision_env.config.EnvConfig` but ``n_robots``,
+            which ``sizes`` gives; ``render_mode`` must stay None).
+
+    Raises:
+        ValueError: For no sizes, a size or ``workers`` < 1, ``n_robots`` or a
+            render mode among the keywords, or a bad env keyword (named).
+        RuntimeError: If a worker fails (its traceback in the message); the
+            vector env is then closed.
+    """
+
+    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def __init__(
+        self, sizes: Sequence[int], workers: int = 1, start_method: str | None = None,
+        **env_kwargs: Any,
+    ) -> None:  # fmt: skip
+        if "n_robots" in env_kwargs:
+            raise ValueError("n_robots is not a SwarmVectorEnv keyword: sizes gives each copy's N")
+        if env_kwargs.get("render_mode") is not None:
+            raise ValueError("SwarmVectorEnv does not render: leave render_mode at None")
+        if not sizes:
+            raise ValueError("sizes must list at least one swarm size")
+        for n in sizes:
+            check_int("sizes[]", n, 1)
+        # The largest copy's space: the radio counts' bound grows with N.
+        probe = SwarmDecisionEnv(**{**env_kwargs, "n_robots": int(max(sizes))})
+        agent = probe.possible_agents[0]
+        self.single_observation_space = probe.observation_space(agent)
+        self.single_action_space: spaces.Dict = probe.action_space(agent)
+        self.keys = probe.config.stigmergy_keys
+        probe.close()
+        self._pool = CopyPool(
+            EnvCopies, (dict(env_kwargs),), list(sizes), workers, start_method,
+            "SwarmVectorEnv",
+        )  # fmt: skip
+        self.sizes = list(self._pool.sizes)
+        self._robot_names = [
+            f"robot_{i} of copy {k}" for k, n in enumerate(self.sizes) for i in range(n)
+        ]
+        self.offsets = np.concatenate([[0], np.cumsum(self.sizes)]).astype(int)
+        self.num_envs = int(self.offsets[-1])
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.render_mode = None
+        self.copy_of_robot = np.repeat(np.arange(len(self.sizes)), self.sizes)
+
+    @property
+    def copies(self) -> int:
+        """The number of env copies K."""
+        return len(self.sizes)
+
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[np.ndarray, dict[str, Any]]:  # fmt: skip
+        """Start every copy's episode: copy k from ``seed + k``, or from ``seed[k]``.
+
+        Raises:
+            ValueError: For reset options (start poses are per swarm, not
+                per robot sub-env) or a seed list of another length than K.
+        """
+        if options:
+            raise ValueError(
+                "SwarmVectorEnv.reset takes no options: start poses are per swarm, not per "
+                "robot; reset a single env with options instead"
+            )
+        if seed is None or isinstance(seed, (int, np.integer)):
+            seeds: list[int | None] = [
+                None if seed is None else int(seed) + k for k in range(self.copies)
+            ]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.copies:
+                raise ValueError(
+                    f"seed lists one seed per copy: got {len(seeds)} for {self.copies} copies"
+                )
+        results: list[CopyResult] = self._pool.call("reset", seeds)
+        obs, _, _, _, infos = self._gather(results)
+        return obs, infos
+
+    def step(
+        self, actions: Mapping[str, Any] | SwarmAction
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Step every copy once with one action row per sub-env.
+
+        Args:
+            actions: A dict with the action keys (``move``, ``broadcast``,
+                ``belief``, ``put``, ``put_value``, ``get``, ``opinion``), each
+                an array with one row per sub-env (a sample of
+                ``action_space``), or a :class:`SwarmAction` of ``num_envs`` rows.
+
+        Returns:
+            Observations (M, D), rewards (M,), terminations (M,), truncations
+            (M,) and the infos described in the module docstring.
+
+        Raises:
+            TypeError, KeyError, ValueError: For a malformed action, naming the
+                field (and the robot and its copy for a value that is not finite);
+                no copy steps then.
+        """
+        fields = self._fields(actions)
+        per_copy = [
+            tuple(field[a:b] for field in fields)
+            for a, b in zip(self.offsets[:-1], self.offsets[1:], strict=True)
+        ]
+        results: list[CopyResult] = self._pool.call("step", per_copy)
+        return self._gather(results)
+
+    def _fields(self, actions: Mapping[str, Any] | SwarmAction) -> list[np.ndarray]:
+        if isinstance(actions, SwarmAction):
+            raw = [getattr(actions, key) for key in ACTION_KEYS]
+        elif isinstance(actions, Mapping):
+            missing = [key for key in ACTION_KEYS if key not in actions]
+            extra = [key for key in actions if key not in ACTION_KEYS]
+            if missing or extra:
+                raise KeyError(
+                    f"actions must have exactly the keys {list(ACTION_KEYS)}; missing "
+                    f"{missing}, unknown {extra}"
+                )
+            raw = [actions[key] for key in ACTION_KEYS]
+        else:
+            raise TypeError(
+                "SwarmVectorEnv.step takes a dict of action arrays (a sample of action_space) "
+                f"or a SwarmAction, got {type(actions).__name__}"
+            )
+        # Validated here, for all copies at once, so a bad action steps no copy
+        # (and leaves the workers running); the copies' own checks then pass.
+        action = SwarmAction(*raw).validated(self._robot_names, self.keys)
+        return [getattr(action, key) for key in ACTION_KEYS]
+
+    def _gather(
+        self, results: list[CopyResult]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        m = self.num_envs
+        obs = np.concatenate([r.observations for r in results]).astype(np.float32, copy=False)
+        sizes = self.sizes
+        rewards = np.repeat([r.reward for r in results], sizes).astype(np.float64)
+        terminated = np.repeat([r.terminated for r in results], sizes)
+        truncated = np.repeat([r.truncated for r in results], sizes)
+        infos: dict[str, Any] = {}
+        every = np.ones(m, np.bool_)
+        for i, key in enumerate(ROBOT_INFO_KEYS):
+            infos[key] = np.concatenate([r.robot_info[i] for r in results])
+            infos[f"_{key}"] = every
+        infos["copy"] = self.copy_of_robot
+        infos["_copy"] = every
+        ended = [k for k, r in enumerate(results) if r.episode is not None]
+        if ended:
+            final_obs = np.full(m, None, dtype=object)
+            episode = np.full(m, None, dtype=object)
+            mask = np.zeros(m, np.bool_)
+            for k in ended:
+                a, b = int(self.offsets[k]), int(self.offsets[k + 1])
+                last = results[k].final_obs
+                assert last is not None
+                for row in range(a, b):
+                    final_obs[row] = last[row - a]
+                    episode[row] = results[k].episode
+                mask[a:b] = True
+            infos.update(final_obs=final_obs, _final_obs=mask, episode=episode, _episode=mask)
+        return obs, rewards, terminated, truncated, infos
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Close the copies and stop the workers."""
+        pool = getattr(self, "_pool", None)  # None when the constructor failed before it
+        if pool is not None:
+            pool.close()

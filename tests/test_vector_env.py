@@ -1,0 +1,141 @@
+"""The Gymnasium vector env: every robot of K copies one sub-env, copies like single envs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarm_decision_env import swarm_decision_v0
+from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.vector import SwarmVectorEnv
+
+KW = {"max_cycles": 40, "physics": "fast"}
+
+
+def _actions(space, steps: int, seed: int) -> list[dict[str, np.ndarray]]:
+    space.seed(seed)
+    return [space.sample() for _ in range(steps)]
+
+
+def _run_vector(sizes: list[int], workers: int, steps: int) -> list[tuple]:
+    venv = SwarmVectorEnv(sizes, workers=workers, **KW)
+    try:
+        obs, _ = venv.reset(seed=10)
+        out = [(obs,)]
+        for action in _actions(venv.action_space, steps, 3):
+            obs, rewards, terminated, truncated, infos = venv.step(action)
+            out.append((obs, rewards, terminated, truncated, infos.get("_final_obs")))
+        return out
+    finally:
+        venv.close()
+
+
+def test_spaces_shapes_and_infos() -> None:
+    venv = SwarmVectorEnv([3, 5], **KW)
+    try:
+        single = swarm_decision_v0.parallel_env(n_robots=5, **KW)  # the largest copy's space
+        assert venv.num_envs == 8 and venv.copies == 2
+        assert venv.single_observation_space == single.observation_space("robot_0")
+        assert venv.single_action_space == single.action_space("robot_0")
+        obs, infos = venv.reset(seed=0)
+        assert obs.shape == (8, 33) and obs.dtype == np.float32
+        assert obs in venv.observation_space
+        assert infos["copy"].tolist() == [0, 0, 0, 1, 1, 1, 1, 1]
+        obs, rewards, terminated, truncated, infos = venv.step(venv.action_space.sample())
+        assert rewards.shape == terminated.shape == truncated.shape == (8,)
+        for key in ("avoiding", "contact", "conflicts", "opinion", "zone"):
+            assert infos[key].shape == (8,) and infos[f"_{key}"].all()
+        assert rewards[0] == rewards[2] and rewards[3] == rewards[7]  # one team reward per copy
+    finally:
+        venv.close()
+
+
+def test_copy_k_equals_a_single_env_seeded_the_same_way_across_episodes() -> None:
+    """Copy k from seed s + k, reset without a seed after each episode, as one env would be."""
+    sizes, steps = [2, 4], 120  # 40-tick episodes: three of them, resets included
+    venv = SwarmVectorEnv(sizes, **KW)
+    actions = _actions(venv.action_space, steps, 3)
+    obs, _ = venv.reset(seed=10)
+    first = obs
+    got = []
+    for a in actions:
+        obs, rewards, terminated, truncated, infos = venv.step(a)
+        got.append((obs, rewards, terminated | truncated, infos))
+    venv.close()
+    offsets = np.concatenate([[0], np.cumsum(sizes)])
+    episodes = 0
+    for k, n in enumerate(sizes):
+        a, b = offsets[k], offsets[k + 1]
+        env = swarm_decision_v0.parallel_env(n_robots=n, **KW).unwrapped
+        np.testing.assert_array_equal(first[a:b], env.reset_batch(seed=10 + k).observations)
+        for action, (obs, rewards, done, infos) in zip(actions, got, strict=True):
+            batch = env.step_batch(SwarmAction(**{key: v[a:b] for key, v in action.items()}))
+            assert (rewards[a:b] == batch.rewards).all()
+            ended = batch.episode is not None
+            assert done[a:b].tolist() == [ended] * n
+            if ended:
+                episodes += 1
+                final = np.stack(list(infos["final_obs"][a:b]))
+                np.testing.assert_array_equal(final, batch.observations)
+                assert infos["episode"][a] == batch.episode
+                batch = env.reset_batch()
+            np.testing.assert_array_equal(obs[a:b], batch.observations)
+    assert episodes >= 6  # every copy ended (and reset) at least three times
+
+
+def test_two_workers_step_as_one() -> None:
+    one = _run_vector([3, 6, 2], 1, 50)
+    two = _run_vector([3, 6, 2], 2, 50)
+    for a, b in zip(one, two, strict=True):
+        for x, y in zip(a, b, strict=True):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_bad_actions_are_refused_by_name_and_step_nothing() -> None:
+    venv = SwarmVectorEnv([2, 3], **KW)
+    try:
+        venv.reset(seed=0)
+        good = venv.action_space.sample()
+        with pytest.raises(KeyError, match="missing \\['opinion'\\]"):
+            venv.step({k: v for k, v in good.items() if k != "opinion"})
+        with pytest.raises(ValueError, match="'move' has shape \\(4, 2\\)"):
+            venv.step({**good, "move": good["move"][:4]})
+        bad = {**good, "move": good["move"].copy()}
+        bad["move"][3, 0] = np.nan
+        with pytest.raises(ValueError, match="robot_1 of copy 1: 'move' is not finite"):
+            venv.step(bad)
+        with pytest.raises(TypeError, match="dict of action arrays"):
+            venv.step([1, 2, 3])  # type: ignore[arg-type]
+        obs, *_ = venv.step(good)  # still running, and no copy moved on a refused step
+        assert obs.shape == (5, 33)
+    finally:
+        venv.close()
+
+
+def test_bad_construction_and_reset_arguments() -> None:
+    with pytest.raises(ValueError, match="n_robots is not a SwarmVectorEnv keyword"):
+        SwarmVectorEnv([2], n_robots=4)
+    with pytest.raises(ValueError, match="sizes must list at least one"):
+        SwarmVectorEnv([])
+    with pytest.raises(ValueError, match="comm_range"):
+        SwarmVectorEnv([2], comm_range=-1.0)
+    venv = SwarmVectorEnv([2, 2])
+    try:
+        with pytest.raises(ValueError, match="takes no options"):
+            venv.reset(options={"positions": np.zeros((2, 2))})
+        with pytest.raises(ValueError, match="one seed per copy"):
+            venv.reset(seed=[1, 2, 3])
+    finally:
+        venv.close()
+
+
+def test_entry_point_builds_copies_of_one_size() -> None:
+    venv = swarm_decision_v0.vector_env(copies=3, n_robots=4, physics="fast")
+    try:
+        assert venv.sizes == [4, 4, 4] and venv.num_envs == 12
+        obs, _ = venv.reset(seed=0)
+        assert obs.shape == (12, 33)
+    finally:
+        venv.close()
+    with pytest.raises(ValueError, match="copies"):
+        swarm_decision_v0.vector_env(copies=0)

@@ -319,9 +319,22 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
                 f"step_batch() takes a SwarmAction, got {type(action).__name__}: use step() "
                 "for a dict of per-agent actions"
             )
-        cfg = self.config
-        action = action.validated(self.possible_agents, cfg.stigmergy_keys)
+        keys = self.config.stigmergy_keys
+        return self.step_validated(action.validated(self.possible_agents, keys))
+
+    def step_validated(self, action: SwarmAction) -> BatchStep:
+        """:meth:`step_batch` for an action that :meth:`SwarmAction.validated` returned.
+
+        The vector env validates all its copies' actions at once and steps
+        each copy with its rows through this method; anything else should
+        call :meth:`step_batch`, which checks and clips first.
+
+        Raises:
+            RuntimeError: Before ``reset()`` or after the episode ended.
+        """
+        self._check_live()
         world = self.world
+        assert world is not None
         action = self.task.begin_tick(world, action)
         conflicts_before = int(world.replicas.conflicts.sum())
         position_before = world.positions.copy()

@@ -100,7 +100,7 @@ class EnvCopies:
         """Step every copy with its robots' action arrays; reset those that ended."""
         out = []
         for env, fields in zip(self.envs, actions, strict=True):
-            batch = env.step_batch(SwarmAction(*fields))
+            batch = env.step_validated(SwarmAction(*fields))  # validated by the driver
             result = CopyResult(
                 batch.observations, batch.rewards, batch.terminated, batch.truncated,
                 _robot_info(batch),

@@ -331,3 +331,30 @@ def ground_beacon_zone_kernel(
         elif pos[i, 1] < -edge:
             zone[i] = ZONE_B
     return ground, beacon, zone
+
+
+@njit(cache=True)
+def sense_kernel(
+    pos: np.ndarray, heading: np.ndarray, wall: float, inside_miss: bool, reach: float,
+    half: float, light: np.ndarray, light_quirk: bool, u: np.ndarray, rho: np.ndarray,
+    tiles: np.ndarray, edge: float, tile_size: float, beacons: np.ndarray,
+    beacon_zone: np.ndarray, beacon_reach: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Every robot's sensors in one call: what the world reads after each tick.
+
+    The neighbour lists within ``reach`` (>= SENSING_REACH and
+    :func:`occluder_reach`), then :func:`proximity_kernel`, :func:`light_kernel`
+    and :func:`ground_beacon_zone_kernel` on them (see those for the other
+    arguments); one call instead of four.
+
+    Returns:
+        Proximity (N, 8), contact (N,), light (N, 8), ground (N, 4), beacon
+        zone (N,) and ground-truth zone (N,).
+    """
+    indptr, indices = neighbour_lists(pos, reach, half)
+    proximity, contact = proximity_kernel(pos, heading, wall, inside_miss, indptr, indices)
+    lights = light_kernel(pos, heading, light, light_quirk, indptr, indices)
+    ground, beacon, zone = ground_beacon_zone_kernel(
+        pos, heading, u, rho, tiles, half, edge, tile_size, beacons, beacon_zone, beacon_reach
+    )
+    return proximity, contact, lights, ground, beacon, zone

@@ -22,13 +22,7 @@ from swarm_decision_env.physics import SwarmPhysics
 from swarm_decision_env.physics_fast import FastSwarmPhysics
 from swarm_decision_env.placement import place_robots
 from swarm_decision_env.radio import Radio
-from swarm_decision_env.sensors import (
-    SENSING_REACH,
-    ground_beacon_zone_kernel,
-    light_kernel,
-    occluder_reach,
-    proximity_kernel,
-)
+from swarm_decision_env.sensors import SENSING_REACH, occluder_reach, sense_kernel
 from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, KEEP_LOCAL_SUFFIX, Replicas
 
 
@@ -174,21 +168,17 @@ class World:
         """Read every robot's sensors at the current state."""
         pos = self.physics.positions
         heading = self.physics.headings
-        wall = self.arena.wall_face
         arena, floor = self.arena, self.floor
-        indptr, indices = neighbour_lists(pos, self._sensing_reach, arena.half)
-        proximity, contact = proximity_kernel(
-            pos, heading, wall, self._inside_miss, indptr, indices
-        )
         tiles = floor.tiles
-        ground, beacon, zone = ground_beacon_zone_kernel(
-            pos, heading, floor.uniform_draws(4 * pos.shape[0], self.rng), floor.rho,
-            self._no_tiles if tiles is None else tiles, arena.half, arena.zone_edge,
+        proximity, contact, light, ground, beacon, zone = sense_kernel(
+            pos, heading, arena.wall_face, self._inside_miss, self._sensing_reach, arena.half,
+            arena.light, self._light_quirk, floor.uniform_draws(4 * pos.shape[0], self.rng),
+            floor.rho, self._no_tiles if tiles is None else tiles, arena.zone_edge,
             self.config.tile_size, arena.beacons, arena.beacon_zone, arena.beacon_range,
         )  # fmt: skip
         return Readings(
             proximity=proximity,
-            light=light_kernel(pos, heading, arena.light, self._light_quirk, indptr, indices),
+            light=light,
             ground=ground,
             beacon=beacon,
             contact=contact,

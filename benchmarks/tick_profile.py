@@ -1,13 +1,16 @@
 """Where one env tick's time goes: a profile of ``step_batch`` with a strategy in the loop.
 
 Runs ``--ticks`` ticks of the env (after 200 of warm-up) with the strategy's
-policy in the loop through ``env.step_batch(policy.act(obs))`` under
+policy in the loop through ``env.step_batch(policy.act(obs))`` (opinions held
+undecided, so that no consensus ends the episode) under
 ``cProfile`` and prints the functions with the most own time, as shares of
-the whole loop and as microseconds per tick. Numba kernels show up as the
-Python functions that call them, so each kernel's row is its compiled
-time plus its call overhead. Profiling adds a cost to every Python call, so
-the shares of the many small calls are upper bounds; the CPU time per tick
-without the profiler is printed first.
+the whole loop and as microseconds per tick. Numba kernels show up under
+their own names (their row is the compiled work plus the call's dispatch);
+the last line splits the loop into the compiled kernels and everything else
+(the Python that calls them, NumPy's small operations, boxing the arrays
+they return). Profiling adds a cost to every Python call, so the Python
+share is an upper bound; the CPU time per tick without the profiler is
+printed first.
 
     python benchmarks/tick_profile.py [--n 150] [--strategy division_of_labor]
         [--physics fast] [--ticks 2000] [--top 15]
@@ -17,18 +20,44 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import importlib
 import os
+import pkgutil
 import pstats
 import time
 
+from numba.core.registry import CPUDispatcher
+
+import swarm_decision_env
+import swarm_decision_env.baselines as baselines
 from swarm_decision_env import swarm_decision_v0
 from swarm_decision_env.baselines import make
 
 
 def _loop(env, policy, batch, ticks: int):  # type: ignore[no-untyped-def]
     for _ in range(ticks):
-        batch = env.step_batch(policy.act(batch.observations))
+        action = policy.act(batch.observations)
+        action.opinion[:] = 0  # undecided: no consensus ends the episode mid-profile
+        batch = env.step_batch(action)
     return batch
+
+
+def compiled_functions() -> set[tuple[str, int, str]]:
+    """The profile keys (file, line, name) of every numba kernel in the package."""
+    keys = set()
+    names = []
+    for package, prefix in ((swarm_decision_env, "swarm_decision_env."),
+                            (baselines, "swarm_decision_env.baselines.")):  # fmt: skip
+        names += [info.name for info in pkgutil.walk_packages(package.__path__, prefix)]
+    for name in names:
+        if ".training" in name or name.endswith("__main__"):
+            continue  # training needs torch and holds no kernel of the tick; __main__ runs a CLI
+        module = importlib.import_module(name)
+        for value in vars(module).values():
+            if isinstance(value, CPUDispatcher):
+                code = value.py_func.__code__
+                keys.add((code.co_filename, code.co_firstlineno, code.co_name))
+    return keys
 
 
 def main() -> None:
@@ -66,6 +95,12 @@ def main() -> None:
     for (path, line, name), (_, _, own, _, _) in rows[: args.top]:
         where = f"{os.path.basename(path)}:{name}" if line else name
         print(f"| `{where}` | {own / total:.1%} | {own / args.ticks * 1e6:.1f} |")
+    kernels = compiled_functions()
+    compiled = sum(v[2] for k, v in rows if k in kernels)
+    print(
+        f"\ncompiled kernels {compiled / total:.0%} of the profiled loop "
+        f"({compiled / args.ticks * 1e6:.0f} us per tick), the rest {1 - compiled / total:.0%}"
+    )
 
 
 if __name__ == "__main__":

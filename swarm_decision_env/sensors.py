@@ -254,18 +254,24 @@ def ground_points(pos: np.ndarray, heading: np.ndarray) -> np.ndarray:
     return out
 
 
+@njit(cache=True, inline="always")
+def _beacon_of(pos: np.ndarray, i: int, beacons: np.ndarray, zones: np.ndarray, r2: float) -> int:
+    # The zone of the first beacon within sqrt(r2) of robot i, ZONE_NEST if none.
+    for b in range(beacons.shape[0]):
+        dx = pos[i, 0] - beacons[b, 0]
+        dy = pos[i, 1] - beacons[b, 1]
+        if dx * dx + dy * dy <= r2:
+            return zones[b]
+    return ZONE_NEST
+
+
 @njit(cache=True)
 def _beacons(pos: np.ndarray, beacons: np.ndarray, zones: np.ndarray, reach: float) -> np.ndarray:
     n = pos.shape[0]
-    out = np.full(n, ZONE_NEST, np.int8)
+    out = np.empty(n, np.int8)
     r2 = reach * reach
     for i in range(n):
-        for b in range(beacons.shape[0]):
-            dx = pos[i, 0] - beacons[b, 0]
-            dy = pos[i, 1] - beacons[b, 1]
-            if dx * dx + dy * dy <= r2:
-                out[i] = zones[b]
-                break
+        out[i] = _beacon_of(pos, i, beacons, zones, r2)
     return out
 
 
@@ -304,7 +310,7 @@ def ground_beacon_zone_kernel(
     """
     n = pos.shape[0]
     ground = np.empty((n, N_GROUND), np.float32)
-    beacon = np.full(n, ZONE_NEST, np.int8)
+    beacon = np.empty(n, np.int8)
     zone = np.full(n, ZONE_NEST, np.int8)
     bernoulli = u.shape[0] > 0
     r2 = beacon_reach * beacon_reach
@@ -320,12 +326,7 @@ def ground_beacon_zone_kernel(
                 ground[i, k] = bernoulli_point(y, u[i * N_GROUND + k], edge, rho)
             else:
                 ground[i, k] = tile_point(x, y, tiles, half, edge, tile_size)
-        for b in range(beacons.shape[0]):
-            dx = pos[i, 0] - beacons[b, 0]
-            dy = pos[i, 1] - beacons[b, 1]
-            if dx * dx + dy * dy <= r2:
-                beacon[i] = beacon_zone[b]
-                break
+        beacon[i] = _beacon_of(pos, i, beacons, beacon_zone, r2)
         if pos[i, 1] > edge:
             zone[i] = ZONE_A
         elif pos[i, 1] < -edge:

@@ -24,18 +24,20 @@ nest keeps the density of N = 150 in the study's 4 m arena):
    A last row compares the fast backend's cost per robot-step at N = 1000 with
    N = 100 at the same density (arena 4 sqrt(N / 150) m for both).
 
-2. ``api`` (the default backend, random actions drawn from the action spaces
-   before timing, opinions undecided): ``dict`` (``env.step`` through the
-   PettingZoo dict API), ``batch`` (``env.step_batch``, the fast path) and
-   ``pymunk`` (the bare pymunk step of the same bodies: ``physics_substeps``
-   calls of ``space.step``, nothing else), with each env column's ratio to
-   the bare pymunk column (wall clock).
+2. ``api`` (random actions drawn from the action spaces before timing,
+   opinions undecided), on both backends: ``dict`` (``env.step`` through the
+   PettingZoo dict API) and ``batch`` (``env.step_batch``, the fast path),
+   each backend's ratio, and the bare pymunk step of the same bodies
+   (``physics_substeps`` calls of ``space.step``, nothing else), in ticks per
+   CPU second.
+3. ``strategies``: the whole env with each of the three strategies in the
+   loop (as ``env + DoL`` above) on both backends, at ``--strategy-sizes``.
 
 Figures are ticks per second on one core: quote ratios measured in one run,
 not absolute numbers across runs.
 
 Usage: ``python benchmarks/step_throughput.py [--ticks 1000] [--sizes 10 20 50 150 500 1000]
-[--tables backends api] [--repeats 3] [--substeps K]``
+[--tables backends api strategies] [--repeats 3] [--substeps K] [--strategy-sizes 20 150]``
 """
 
 from __future__ import annotations
@@ -51,9 +53,12 @@ import numpy as np
 from swarm_decision_env import SwarmAction, swarm_decision_v0
 from swarm_decision_env.baselines import make
 from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.physics import SwarmPhysics
 from swarm_decision_env.world import make_physics
 
 BACKENDS = ("pymunk", "fast")
+STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
+TABLES = ("backends", "api", "strategies")
 
 
 def arena_for(n: int) -> float:
@@ -61,9 +66,15 @@ def arena_for(n: int) -> float:
     return 4.0 if n <= 150 else 4.0 * math.sqrt(n / 150.0)
 
 
-def measure(n: int, ticks: int, substeps: int | None) -> dict[str, float]:
-    """Return steps/s of the dict API, the batch path and bare pymunk at size ``n``."""
-    kwargs = {"n_robots": n, "arena_size": arena_for(n), "max_cycles": 10 * ticks + 100}
+def measure(n: int, ticks: int, substeps: int | None, physics: str) -> dict[str, float]:
+    """Return steps per CPU second of the dict API and the batch path at size ``n``.
+
+    With ``physics="pymunk"`` also the bare pymunk step of the same bodies.
+    """
+    kwargs: dict[str, Any] = {
+        "n_robots": n, "arena_size": arena_for(n), "max_cycles": 10 * ticks + 100,
+        "physics": physics,
+    }  # fmt: skip
     if substeps is not None:
         kwargs["physics_substeps"] = substeps
     env = swarm_decision_v0.parallel_env(**kwargs)
@@ -77,23 +88,25 @@ def measure(n: int, ticks: int, substeps: int | None) -> dict[str, float]:
     batches = [SwarmAction.from_dicts(d, env.possible_agents) for d in dicts]
     for i in range(50):  # warm up (numba kernels are compiled or loaded from cache)
         env.step(dicts[i % 20])
-    start = time.perf_counter()
+    start = time.process_time()
     for i in range(ticks):
         env.step(dicts[i % 20])
-    dict_rate = ticks / (time.perf_counter() - start)
+    out = {"dict": ticks / (time.process_time() - start)}
     env.reset(seed=0)
-    start = time.perf_counter()
+    start = time.process_time()
     for i in range(ticks):
         env.step_batch(batches[i % 20])
-    batch_rate = ticks / (time.perf_counter() - start)
-    assert env.world is not None
-    physics = env.world.physics
-    start = time.perf_counter()
-    for _ in range(ticks):
-        for _ in range(physics.substeps):
-            physics.space.step(physics.dt)
-    pymunk_rate = ticks / (time.perf_counter() - start)
-    return {"dict": dict_rate, "batch": batch_rate, "pymunk": pymunk_rate}
+    out["batch"] = ticks / (time.process_time() - start)
+    if physics == "pymunk":
+        assert env.world is not None
+        bodies = env.world.physics
+        assert isinstance(bodies, SwarmPhysics)
+        start = time.process_time()
+        for _ in range(ticks):
+            for _ in range(bodies.substeps):
+                bodies.space.step(bodies.dt)
+        out["pymunk"] = ticks / (time.process_time() - start)
+    return out
 
 
 def _undecided(action: SwarmAction) -> SwarmAction:
@@ -102,8 +115,9 @@ def _undecided(action: SwarmAction) -> SwarmAction:
 
 
 def _policy_env(
-    n: int, arena: float, physics: str, ticks: int, substeps: int | None
-) -> tuple[SwarmDecisionEnv, Any, Any]:
+    n: int, arena: float, physics: str, ticks: int, substeps: int | None,
+    strategy: str = "division_of_labor",
+) -> tuple[SwarmDecisionEnv, Any, Any]:  # fmt: skip
     kwargs: dict[str, Any] = {
         "n_robots": n, "comm_range": 0.8, "arena_size": arena, "physics": physics,
         "max_cycles": 10 * ticks + 10_000,
@@ -111,7 +125,7 @@ def _policy_env(
     if substeps is not None:
         kwargs["physics_substeps"] = substeps
     env = SwarmDecisionEnv(**kwargs)
-    policy = make("division_of_labor")
+    policy = make(strategy)
     step = env.reset_batch(seed=0)
     policy.reset(env.possible_agents, env.layout, seed=0)
     return env, policy, step
@@ -154,10 +168,11 @@ def time_physics(
 
 
 def time_env(
-    backend: str, n: int, arena: float, ticks: int, warmup: int, substeps: int | None
-) -> float:
-    """Ticks per CPU second of the whole env with Division of Labor in the loop."""
-    env, policy, step = _policy_env(n, arena, backend, ticks + warmup, substeps)
+    backend: str, n: int, arena: float, ticks: int, warmup: int, substeps: int | None,
+    strategy: str = "division_of_labor",
+) -> float:  # fmt: skip
+    """Ticks per CPU second of the whole env with a strategy in the loop."""
+    env, policy, step = _policy_env(n, arena, backend, ticks + warmup, substeps, strategy)
     for _ in range(warmup):
         step = env.step_batch(_undecided(policy.act(step.observations)))
     begin = time.process_time()
@@ -222,18 +237,45 @@ def backends_table(sizes: list[int], ticks: int, repeats: int, substeps: int | N
 
 
 def api_table(sizes: list[int], ticks: int, substeps: int | None) -> None:
-    """Print the dict / batch / bare pymunk table of the default backend (table 2)."""
-    print(f"\nAPI, default backend, random actions, {ticks} timed ticks")
-    print(f"{'N':>6} {'arena m':>8} {'dict steps/s':>13} {'batch steps/s':>14} "
-          f"{'pymunk steps/s':>15} {'dict/pymunk':>12} {'batch/pymunk':>13}")  # fmt: skip
+    """Print the dict / batch table on both backends, with the bare pymunk step (table 2)."""
+    print(f"\nAPI: steps per CPU second, random actions, {ticks} timed ticks")
+    print(
+        "| N | arena m | dict pymunk | dict fast | dict fast/pymunk | batch pymunk "
+        "| batch fast | batch fast/pymunk | bare pymunk step | dict pymunk / bare | load 1 min |"
+    )
+    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for n in sizes:
-        r = measure(n, ticks, substeps)
+        p = measure(n, ticks, substeps, "pymunk")
+        f = measure(n, ticks, substeps, "fast")
         print(
-            f"{n:>6} {arena_for(n):>8.2f} {r['dict']:>13.0f} {r['batch']:>14.0f} "
-            f"{r['pymunk']:>15.0f} {r['dict'] / r['pymunk']:>12.2f} "
-            f"{r['batch'] / r['pymunk']:>13.2f}",
+            f"| {n} | {arena_for(n):.2f} | {p['dict']:.0f} | {f['dict']:.0f} "
+            f"| {f['dict'] / p['dict']:.2f} | {p['batch']:.0f} | {f['batch']:.0f} "
+            f"| {f['batch'] / p['batch']:.2f} | {p['pymunk']:.0f} "
+            f"| {p['dict'] / p['pymunk']:.2f} | {os.getloadavg()[0]:.2f} |",
             flush=True,
         )
+
+
+def strategies_table(sizes: list[int], ticks: int, repeats: int, substeps: int | None) -> None:
+    """Print the whole env with each strategy in the loop on both backends (table 3)."""
+    print(
+        f"\nStrategies: env + strategy through step_batch, ticks per CPU second, best of "
+        f"{repeats}, R = 0.8 m"
+    )
+    print("| strategy | N | pymunk | fast | fast / pymunk | load 1 min |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: |")
+    for strategy in STRATEGIES:
+        for n in sizes:
+            best = dict.fromkeys(BACKENDS, 0.0)
+            for _ in range(repeats):
+                for b in BACKENDS:
+                    rate = time_env(b, n, arena_for(n), ticks, 100, substeps, strategy)
+                    best[b] = max(best[b], rate)
+            print(
+                f"| {strategy} | {n} | {best['pymunk']:.0f} | {best['fast']:.0f} "
+                f"| {best['fast'] / best['pymunk']:.2f} | {os.getloadavg()[0]:.2f} |",
+                flush=True,
+            )
 
 
 def main() -> None:
@@ -241,8 +283,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ticks", type=int, default=1000, help="timed ticks per size")
     parser.add_argument("--sizes", type=int, nargs="+", default=[10, 20, 50, 150, 500, 1000])
-    parser.add_argument("--tables", nargs="+", default=["backends", "api"],
-                        choices=["backends", "api"])  # fmt: skip
+    parser.add_argument("--tables", nargs="+", default=list(TABLES), choices=TABLES)
+    parser.add_argument("--strategy-sizes", type=int, nargs="+", default=[20, 150],
+                        help="swarm sizes of the strategies table")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=3, help="best of, per backend figure")
     parser.add_argument(
         "--substeps", type=int, default=None, help="physics substeps (default: env default)"
@@ -253,6 +296,8 @@ def main() -> None:
         backends_table(args.sizes, args.ticks, args.repeats, args.substeps)
     if "api" in args.tables:
         api_table(args.sizes, args.ticks, args.substeps)
+    if "strategies" in args.tables:
+        strategies_table(args.strategy_sizes, args.ticks, args.repeats, args.substeps)
     print(f"\nload average at end (1, 5, 15 min): {os.getloadavg()}")
 
 

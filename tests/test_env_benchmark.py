@@ -18,6 +18,8 @@ def test_benchmark_times_live_episodes_at_small_n() -> None:
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    rates = module.measure(2, ticks=60, substeps=1)
+    rates = module.measure(2, ticks=60, substeps=1, physics="pymunk")
     assert set(rates) == {"dict", "batch", "pymunk"}
     assert all(rate > 0 for rate in rates.values())
+    fast = module.measure(2, ticks=60, substeps=1, physics="fast")
+    assert set(fast) == {"dict", "batch"} and all(rate > 0 for rate in fast.values())

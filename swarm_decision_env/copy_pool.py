@@ -97,8 +97,10 @@ class CopyPool:
 
     Raises:
         TypeError, ValueError: For a size or ``workers`` that is not an int >= 1.
-        RuntimeError: If a worker fails or dies (its traceback in the
-            message); the pool is then closed.
+        RuntimeError: With ``workers`` > 1, if a worker fails or dies (its
+            traceback in the message); the pool is then closed and every later
+            call raises. With one group in this process a group's error
+            propagates as it is and the pool stays open.
     """
 
     def __init__(
@@ -125,20 +127,20 @@ class CopyPool:
             "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
         )
         ctx: Any = mp.get_context(method)
-        for group in self.groups:
-            parent, child = ctx.Pipe()
-            proc = ctx.Process(
-                target=_serve, args=(child, factory, args, [self.sizes[i] for i in group]),
-                daemon=True,
-            )  # fmt: skip
-            proc.start()
-            child.close()
-            self._conns.append(parent)
-            self._procs.append(proc)
         try:
+            for group in self.groups:
+                parent, child = ctx.Pipe()
+                self._conns.append(parent)
+                proc = ctx.Process(
+                    target=_serve, args=(child, factory, args, [self.sizes[i] for i in group]),
+                    daemon=True,
+                )  # fmt: skip
+                proc.start()
+                self._procs.append(proc)
+                child.close()
             for conn in self._conns:
                 self._receive(conn)  # the copies are built
-        except RuntimeError:
+        except BaseException:  # a worker failed, or start() could not pickle, or Ctrl-C
             self.close()
             raise
 
@@ -162,21 +164,27 @@ class CopyPool:
             raise ValueError(f"command must be one of {COMMANDS}, got {command!r}")
         if self.closed:
             raise RuntimeError(f"the {self.name} is closed")
+        if len(items) != len(self.sizes):
+            raise ValueError(
+                f"{command} takes one item per copy: {len(items)} for {len(self.sizes)} copies"
+            )
         if self._local is not None:
             method = self._local.step if command == "step" else self._local.reset
             return list(method(items))
+        messages = [(command, [items[i] for i in group]) for group in self.groups]
         try:
-            for conn, group in zip(self._conns, self.groups, strict=True):
-                conn.send((command, [items[i] for i in group]))
+            for conn, message in zip(self._conns, messages, strict=True):
+                conn.send(message)
             results: list[Any] = [None] * len(self.sizes)
             for conn, group in zip(self._conns, self.groups, strict=True):
                 for i, result in zip(group, self._receive(conn), strict=True):
                     results[i] = result
-        except (RuntimeError, OSError) as exc:  # a worker failed or died: stop them all
+        except OSError as exc:  # a worker died: stop them all
             self.close()
-            if isinstance(exc, RuntimeError):
-                raise
             raise RuntimeError(f"a {self.name} worker is gone ({exc!r})") from exc
+        except BaseException:  # a worker failed, or Ctrl-C mid-call: replies would go stale
+            self.close()
+            raise
         return results
 
     def close(self) -> None:
@@ -191,10 +199,12 @@ class CopyPool:
                 conn.send(("close", None))
             except (BrokenPipeError, EOFError, OSError):
                 pass
+            # Closing our end now lets a worker blocked on sending a reply that
+            # nobody will read fail at once instead of at the join's timeout;
+            # the close message stays readable.
+            conn.close()
         for proc in self._procs:
             proc.join(timeout=10)
             if proc.is_alive():
                 proc.terminate()
                 proc.join(timeout=5)
-        for conn in self._conns:
-            conn.close()

@@ -335,6 +335,11 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         self._check_live()
         world = self.world
         assert world is not None
+        if action.move.shape != (self.config.n_robots, 2):  # the kernels do not check bounds
+            raise ValueError(
+                f"step_validated() takes one row per robot: move has shape {action.move.shape}, "
+                f"expected ({self.config.n_robots}, 2)"
+            )
         action = self.task.begin_tick(world, action)
         conflicts_before = int(world.replicas.conflicts.sum())
         position_before = world.positions.copy()

@@ -15,12 +15,16 @@ Sub-env order: copy by copy, robots in ``possible_agents`` order inside a
 copy. Rewards are each copy's team reward, given to each of its robots.
 
 Episodes end per copy. A copy whose episode ended resets itself in the same
-step (``AutoresetMode.SAME_STEP``): the step returns the new episode's first
-observations, and ``infos`` holds, for that copy's robots, ``final_obs`` (an
-object array of the last observation rows) and ``episode`` (an object array
-of the copy's episode metrics dicts), each with its ``_key`` mask. Every
-step's ``infos`` also holds the per-robot arrays ``avoiding``, ``contact``,
-``conflicts``, ``opinion``, ``zone`` and ``copy`` (the copy's index).
+step (``AutoresetMode.SAME_STEP``, Gymnasium's convention): the step returns
+the new episode's first observations and per-robot infos, and for that
+copy's robots ``infos["final_obs"]`` (an object array of the last
+observation rows) and ``infos["final_info"]`` (the last tick's per-robot
+arrays and ``swarm_episode``, an object array of the copy's episode metrics
+dicts), each with its ``_key`` mask. Every step's ``infos`` holds the
+per-robot arrays ``avoiding``, ``contact``, ``conflicts``, ``opinion``,
+``zone`` and ``copy`` (the copy's index). Gymnasium's stock vector
+observation wrappers accept only next-step auto-reset, so wrap the
+observations in the policy instead.
 
 Seeding: ``reset(seed=s)`` starts copy k from seed ``s + k`` (or ``seed[k]``
 for a list); its later episodes continue its own generator, so copy k gives
@@ -58,6 +62,7 @@ class CopyResult:
         truncated: It ended on the limit.
         robot_info: The per-robot arrays of :data:`ROBOT_INFO_KEYS`.
         final_obs: The ended episode's last observations (None if it goes on).
+        final_robot_info: The ended episode's last per-robot arrays (None if it goes on).
         episode: The ended episode's metrics (None if it goes on).
     """
 
@@ -67,6 +72,7 @@ class CopyResult:
     truncated: bool
     robot_info: tuple[np.ndarray, ...]
     final_obs: np.ndarray | None = None
+    final_robot_info: tuple[np.ndarray, ...] | None = None
     episode: dict[str, Any] | None = None
 
 
@@ -107,8 +113,11 @@ class EnvCopies:
             )  # fmt: skip
             if batch.episode is not None:
                 result.final_obs = batch.observations
+                result.final_robot_info = result.robot_info
                 result.episode = batch.episode
-                result.observations = env.reset_batch().observations
+                first = env.reset_batch()
+                result.observations = first.observations
+                result.robot_info = _robot_info(first)
             out.append(result)
         return out
 
@@ -133,8 +142,8 @@ class SwarmVectorEnv(VectorEnv):
     Raises:
         ValueError: For no sizes, a size or ``workers`` < 1, ``n_robots`` or a
             render mode among the keywords, or a bad env keyword (named).
-        RuntimeError: If a worker fails (its traceback in the message); the
-            vector env is then closed.
+        RuntimeError: If a worker fails (its traceback in the message); its
+            copies are then closed and every later call raises.
     """
 
     metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -186,7 +195,8 @@ class SwarmVectorEnv(VectorEnv):
 
         Raises:
             ValueError: For reset options (start poses are per swarm, not
-                per robot sub-env) or a seed list of another length than K.
+                per robot sub-env), a seed list of another length than K or a
+                seed that is not an int >= 0; no copy resets then.
         """
         if options:
             raise ValueError(
@@ -203,6 +213,16 @@ class SwarmVectorEnv(VectorEnv):
                 raise ValueError(
                     f"seed lists one seed per copy: got {len(seeds)} for {self.copies} copies"
                 )
+        for k, value in enumerate(seeds):  # checked here, so that no copy resets on a bad one
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+                raise ValueError(
+                    f"seed of copy {k} must be an int >= 0 or None, got {value!r}"
+                )
+            seeds[k] = int(value)
+        if isinstance(seed, (int, np.integer)):
+            super().reset(seed=int(seed))  # np_random and np_random_seed follow the seed
         results: list[CopyResult] = self._pool.call("reset", seeds)
         obs, _, _, _, infos = self._gather(results)
         return obs, infos
@@ -267,26 +287,33 @@ class SwarmVectorEnv(VectorEnv):
         terminated = np.repeat([r.terminated for r in results], sizes)
         truncated = np.repeat([r.truncated for r in results], sizes)
         infos: dict[str, Any] = {}
-        every = np.ones(m, np.bool_)
         for i, key in enumerate(ROBOT_INFO_KEYS):
             infos[key] = np.concatenate([r.robot_info[i] for r in results])
-            infos[f"_{key}"] = every
-        infos["copy"] = self.copy_of_robot
-        infos["_copy"] = every
+            infos[f"_{key}"] = np.ones(m, np.bool_)
+        infos["copy"] = self.copy_of_robot.copy()
+        infos["_copy"] = np.ones(m, np.bool_)
         ended = [k for k, r in enumerate(results) if r.episode is not None]
         if ended:
-            final_obs = np.full(m, None, dtype=object)
-            episode = np.full(m, None, dtype=object)
             mask = np.zeros(m, np.bool_)
+            final_obs = np.full(m, None, dtype=object)
+            final: dict[str, Any] = {}
+            for key in ROBOT_INFO_KEYS:
+                final[key] = np.zeros_like(infos[key])
+            final["swarm_episode"] = np.full(m, None, dtype=object)
             for k in ended:
                 a, b = int(self.offsets[k]), int(self.offsets[k + 1])
-                last = results[k].final_obs
-                assert last is not None
+                last, last_info = results[k].final_obs, results[k].final_robot_info
+                assert last is not None and last_info is not None
+                mask[a:b] = True
                 for row in range(a, b):
                     final_obs[row] = last[row - a]
-                    episode[row] = results[k].episode
-                mask[a:b] = True
-            infos.update(final_obs=final_obs, _final_obs=mask, episode=episode, _episode=mask)
+                    final["swarm_episode"][row] = results[k].episode
+                for i, key in enumerate(ROBOT_INFO_KEYS):
+                    final[key][a:b] = last_info[i]
+            for key in (*ROBOT_INFO_KEYS, "swarm_episode"):
+                final[f"_{key}"] = mask.copy()
+            infos.update(final_obs=final_obs, _final_obs=mask.copy(), final_info=final,
+                         _final_info=mask.copy())  # fmt: skip
         return obs, rewards, terminated, truncated, infos
 
     def close_extras(self, **kwargs: Any) -> None:

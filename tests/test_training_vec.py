@@ -116,6 +116,22 @@ def test_vec_env_mixes_sizes_and_workers_change_nothing():
         np.testing.assert_array_equal(a, b)
 
 
+def test_vec_env_refuses_non_finite_actions_before_any_copy_steps():
+    venv = make_vec_env(SMALL, copies=2).unwrapped
+    try:
+        venv.seed(0)
+        venv.reset()
+        nvec = venv.action_space.nvec
+        actions = np.zeros((venv.num_envs, len(nvec)))
+        actions[4, 0] = np.nan
+        with pytest.raises(ValueError, match="sub-env 4"):
+            venv.step(actions)
+        obs, _, _, _ = venv.step(np.zeros((venv.num_envs, len(nvec)), np.int64))  # still runs
+        assert obs.shape[0] == venv.num_envs
+    finally:
+        venv.close()
+
+
 def test_split_copies_balances_robots():
     from swarm_decision_env.training.swarm_vec import split_copies
 

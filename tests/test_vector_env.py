@@ -24,7 +24,8 @@ def _run_vector(sizes: list[int], workers: int, steps: int) -> list[tuple]:
         out = [(obs,)]
         for action in _actions(venv.action_space, steps, 3):
             obs, rewards, terminated, truncated, infos = venv.step(action)
-            out.append((obs, rewards, terminated, truncated, infos.get("_final_obs")))
+            out.append((obs, rewards, terminated, truncated, infos.get("_final_obs"),
+                        infos["conflicts"]))  # fmt: skip
         return out
     finally:
         venv.close()
@@ -54,14 +55,15 @@ def test_copy_k_equals_a_single_env_seeded_the_same_way_across_episodes() -> Non
     """Copy k from seed s + k, reset without a seed after each episode, as one env would be."""
     sizes, steps = [2, 4], 120  # 40-tick episodes: three of them, resets included
     venv = SwarmVectorEnv(sizes, **KW)
-    actions = _actions(venv.action_space, steps, 3)
-    obs, _ = venv.reset(seed=10)
-    first = obs
-    got = []
-    for a in actions:
-        obs, rewards, terminated, truncated, infos = venv.step(a)
-        got.append((obs, rewards, terminated | truncated, infos))
-    venv.close()
+    try:
+        actions = _actions(venv.action_space, steps, 3)
+        first, _ = venv.reset(seed=10)
+        got = []
+        for a in actions:
+            obs, rewards, terminated, truncated, infos = venv.step(a)
+            got.append((obs, rewards, terminated | truncated, infos))
+    finally:
+        venv.close()
     offsets = np.concatenate([[0], np.cumsum(sizes)])
     episodes = 0
     for k, n in enumerate(sizes):
@@ -75,11 +77,15 @@ def test_copy_k_equals_a_single_env_seeded_the_same_way_across_episodes() -> Non
             assert done[a:b].tolist() == [ended] * n
             if ended:
                 episodes += 1
+                assert infos["_final_obs"][a:b].all() and infos["_final_info"][a:b].all()
                 final = np.stack(list(infos["final_obs"][a:b]))
                 np.testing.assert_array_equal(final, batch.observations)
-                assert infos["episode"][a] == batch.episode
+                last = infos["final_info"]
+                np.testing.assert_array_equal(last["conflicts"][a:b], batch.conflicts)
+                assert last["swarm_episode"][a] == batch.episode and last["_swarm_episode"][a]
                 batch = env.reset_batch()
             np.testing.assert_array_equal(obs[a:b], batch.observations)
+            np.testing.assert_array_equal(infos["opinion"][a:b], batch.opinion)  # the new episode's
     assert episodes >= 6  # every copy ended (and reset) at least three times
 
 
@@ -91,10 +97,13 @@ def test_two_workers_step_as_one() -> None:
             np.testing.assert_array_equal(x, y)
 
 
-def test_bad_actions_are_refused_by_name_and_step_nothing() -> None:
-    venv = SwarmVectorEnv([2, 3], **KW)
+@pytest.mark.parametrize("workers", [1, 2])
+def test_bad_actions_are_refused_by_name_and_step_nothing(workers: int) -> None:
+    venv = SwarmVectorEnv([2, 3], workers=workers, **KW)
+    twin = SwarmVectorEnv([2, 3], **KW)  # steps only the good actions
     try:
         venv.reset(seed=0)
+        twin.reset(seed=0)
         good = venv.action_space.sample()
         with pytest.raises(KeyError, match="missing \\['opinion'\\]"):
             venv.step({k: v for k, v in good.items() if k != "opinion"})
@@ -107,9 +116,41 @@ def test_bad_actions_are_refused_by_name_and_step_nothing() -> None:
         with pytest.raises(TypeError, match="dict of action arrays"):
             venv.step([1, 2, 3])  # type: ignore[arg-type]
         obs, *_ = venv.step(good)  # still running, and no copy moved on a refused step
-        assert obs.shape == (5, 33)
+        expected, *_ = twin.step(good)
+        np.testing.assert_array_equal(obs, expected)
     finally:
         venv.close()
+        twin.close()
+
+
+def test_a_failing_worker_raises_and_closes_the_pool() -> None:
+    from swarm_decision_env import copy_pool
+
+    pool = copy_pool.CopyPool(_FailingGroup, ({},), [2, 3], workers=2, name="TestPool")
+    with pytest.raises(RuntimeError, match="a TestPool worker failed:(.|\\n)*boom in a worker"):
+        pool.call("reset", [0, 1])
+    assert pool.closed
+    assert all(not proc.is_alive() for proc in pool._procs)
+    with pytest.raises(RuntimeError, match="the TestPool is closed"):
+        pool.call("step", [0, 1])
+    with pytest.raises(ValueError, match="one item per copy"):
+        copy_pool.CopyPool(_FailingGroup, ({},), [2], workers=1).call("step", [0, 1])
+
+
+class _FailingGroup:
+    """A copy group whose reset fails (module level, so that a forkserver worker imports it)."""
+
+    def __init__(self, kwargs: dict, sizes: list[int]) -> None:
+        self.sizes = sizes
+
+    def reset(self, items: list) -> list:
+        raise ArithmeticError("boom in a worker")
+
+    def step(self, items: list) -> list:
+        return list(items)
+
+    def close(self) -> None:
+        pass
 
 
 def test_bad_construction_and_reset_arguments() -> None:
@@ -125,6 +166,12 @@ def test_bad_construction_and_reset_arguments() -> None:
             venv.reset(options={"positions": np.zeros((2, 2))})
         with pytest.raises(ValueError, match="one seed per copy"):
             venv.reset(seed=[1, 2, 3])
+        with pytest.raises(ValueError, match="seed of copy 1 must be an int >= 0"):
+            venv.reset(seed=[1, -2])
+        obs, _ = venv.reset(seed=[np.int64(3), None])
+        assert obs.shape == (4, 33)
+        venv.reset(seed=5)
+        assert venv.np_random_seed == 5
     finally:
         venv.close()
 

@@ -10,7 +10,7 @@ copies can run in ``workers`` processes (one per core), which exchange only
 these arrays with the trainer.
 
 Sub-env order: copy by copy, robots in ``possible_agents`` order inside a
-copy; copies in ``sizes`` order, each size ``copies`` times. A copy whose
+copy; copies in ``sizes`` order (one copy per entry). A copy whose
 episode ends resets itself at once (SB3's convention): the returned
 observation is the new episode's, and every robot's info holds
 ``terminal_observation`` and ``TimeLimit.truncated``; the copy's first
@@ -184,6 +184,12 @@ class SwarmVecEnv(VecEnv):
         actions = self._actions
         assert actions is not None, "step_async() first"
         rows = actions.reshape(self.num_envs, -1)
+        if rows.dtype.kind not in "biuf":
+            raise TypeError(f"actions must be numbers, got dtype {rows.dtype}")
+        finite = np.isfinite(rows).all(axis=1)
+        if not finite.all():  # refused before any copy steps
+            bad = int(np.argmin(finite))
+            raise ValueError(f"actions must be finite: sub-env {bad} has {rows[bad]!r}")
         per_copy = [rows[a:b] for a, b in zip(self.offsets[:-1], self.offsets[1:], strict=True)]
         steps: list[CopyStep] = self._call("step", per_copy)
         infos: list[dict[str, Any]] = []

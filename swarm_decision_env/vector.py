@@ -23,8 +23,10 @@ arrays and ``swarm_episode``, an object array of the copy's episode metrics
 dicts), each with its ``_key`` mask. Every step's ``infos`` holds the
 per-robot arrays ``avoiding``, ``contact``, ``conflicts``, ``opinion``,
 ``zone`` and ``copy`` (the copy's index). Gymnasium's stock vector
-observation wrappers accept only next-step auto-reset, so wrap the
-observations in the policy instead.
+observation wrappers (and ``RecordEpisodeStatistics``) expect next-step
+auto-reset: ``autoreset_mode=AutoresetMode.NEXT_STEP`` gives it (the step
+that ends an episode returns its last observations, with ``swarm_episode``
+in the infos, and the next step resets the copy, ignoring its actions).
 
 Seeding: ``reset(seed=s)`` starts copy k from seed ``s + k`` (or ``seed[k]``
 for a list); its later episodes continue its own generator, so copy k gives
@@ -91,8 +93,12 @@ class EnvCopies:
         sizes: Swarm size of each copy.
     """
 
-    def __init__(self, env_kwargs: Mapping[str, Any], sizes: Sequence[int]) -> None:
+    def __init__(
+        self, env_kwargs: Mapping[str, Any], next_step: bool, sizes: Sequence[int]
+    ) -> None:
         self.envs = [SwarmDecisionEnv(**{**env_kwargs, "n_robots": n}) for n in sizes]
+        self.next_step = next_step
+        self.ended = [False] * len(self.envs)  # next-step mode: reset on the next step
 
     def reset(self, seeds: Sequence[int | None]) -> list[CopyResult]:
         """Start every copy's episode with its seed."""
@@ -100,18 +106,27 @@ class EnvCopies:
         for env, seed in zip(self.envs, seeds, strict=True):
             batch = env.reset_batch(seed=seed)
             out.append(CopyResult(batch.observations, 0.0, False, False, _robot_info(batch)))
+        self.ended = [False] * len(self.envs)
         return out
 
     def step(self, actions: Sequence[tuple[np.ndarray, ...]]) -> list[CopyResult]:
         """Step every copy with its robots' action arrays; reset those that ended."""
         out = []
-        for env, fields in zip(self.envs, actions, strict=True):
+        for k, (env, fields) in enumerate(zip(self.envs, actions, strict=True)):
+            if self.ended[k]:  # next-step mode: this step's actions are ignored
+                self.ended[k] = False
+                batch = env.reset_batch()
+                out.append(CopyResult(batch.observations, 0.0, False, False, _robot_info(batch)))
+                continue
             batch = env.step_validated(SwarmAction(*fields))  # validated by the driver
             result = CopyResult(
                 batch.observations, batch.rewards, batch.terminated, batch.truncated,
                 _robot_info(batch),
             )  # fmt: skip
-            if batch.episode is not None:
+            if batch.episode is not None and self.next_step:
+                self.ended[k] = True
+                result.episode = batch.episode
+            elif batch.episode is not None:
                 result.final_obs = batch.observations
                 result.final_robot_info = result.robot_info
                 result.episode = batch.episode
@@ -135,6 +150,14 @@ class SwarmVectorEnv(VectorEnv):
         workers: Processes the copies run in (1: in this process); copies are
             split between them by :func:`~swarm_decision_env.copy_pool.split_copies`.
         start_method: ``multiprocessing`` start method of the workers.
+        autoreset_mode: ``AutoresetMode.SAME_STEP`` (default: an ended copy
+            resets within the step, ``final_obs`` / ``final_info`` in the
+            infos) or ``AutoresetMode.NEXT_STEP`` (the step returns the last
+            observations with ``swarm_episode`` in the infos; the next step
+            ignores that copy's actions and returns its new episode's first
+            observations with reward 0), as Gymnasium's vector wrappers
+            (``RecordEpisodeStatistics``, ``NormalizeObservation``) expect.
+            The enum or its value (``"SameStep"``, ``"NextStep"``).
         **env_kwargs: Env keywords shared by the copies (every field of
             :class:`~swarm_decision_env.config.EnvConfig` but ``n_robots``,
             which ``sizes`` gives; ``render_mode`` must stay None).
@@ -150,8 +173,16 @@ class SwarmVectorEnv(VectorEnv):
 
     def __init__(
         self, sizes: Sequence[int], workers: int = 1, start_method: str | None = None,
-        **env_kwargs: Any,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP, **env_kwargs: Any,
     ) -> None:  # fmt: skip
+        modes = (AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP)
+        mode = next((m for m in modes if autoreset_mode in (m, m.value)), None)
+        if mode is None:
+            raise ValueError(
+                f"autoreset_mode={autoreset_mode!r} is not allowed: choose one of "
+                f"{[m.value for m in modes]}"
+            )
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
         if "n_robots" in env_kwargs:
             raise ValueError("n_robots is not a SwarmVectorEnv keyword: sizes gives each copy's N")
         if env_kwargs.get("render_mode") is not None:
@@ -168,8 +199,8 @@ class SwarmVectorEnv(VectorEnv):
         self.keys = probe.config.stigmergy_keys
         probe.close()
         self._pool = CopyPool(
-            EnvCopies, (dict(env_kwargs),), list(sizes), workers, start_method,
-            "SwarmVectorEnv",
+            EnvCopies, (dict(env_kwargs), mode == AutoresetMode.NEXT_STEP), list(sizes),
+            workers, start_method, "SwarmVectorEnv",
         )  # fmt: skip
         self.sizes = list(self._pool.sizes)
         self._robot_names = [
@@ -292,6 +323,17 @@ class SwarmVectorEnv(VectorEnv):
             infos[f"_{key}"] = np.ones(m, np.bool_)
         infos["copy"] = self.copy_of_robot.copy()
         infos["_copy"] = np.ones(m, np.bool_)
+        if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP:
+            ended = [k for k, r in enumerate(results) if r.episode is not None]
+            if ended:  # the episode ended on this step; the copy resets on the next
+                mask = np.zeros(m, np.bool_)
+                episode = np.full(m, None, dtype=object)
+                for k in ended:
+                    a, b = int(self.offsets[k]), int(self.offsets[k + 1])
+                    mask[a:b] = True
+                    episode[a:b] = [results[k].episode] * (b - a)
+                infos.update(swarm_episode=episode, _swarm_episode=mask)
+            return obs, rewards, terminated, truncated, infos
         ended = [k for k, r in enumerate(results) if r.episode is not None]
         if ended:
             mask = np.zeros(m, np.bool_)

@@ -186,3 +186,40 @@ def test_entry_point_builds_copies_of_one_size() -> None:
         venv.close()
     with pytest.raises(ValueError, match="copies"):
         swarm_decision_v0.vector_env(copies=0)
+
+
+def test_next_step_autoreset_follows_gymnasium_and_its_wrappers() -> None:
+    """The ending step returns the last observations; the next one resets, ignoring the actions."""
+    from gymnasium.vector import AutoresetMode
+    from gymnasium.wrappers.vector import RecordEpisodeStatistics
+
+    venv = SwarmVectorEnv([2, 3], autoreset_mode="NextStep", **KW)
+    assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    wrapped = RecordEpisodeStatistics(venv)
+    env = swarm_decision_v0.parallel_env(n_robots=2, **KW).unwrapped
+    try:
+        actions = _actions(venv.action_space, 90, 4)
+        obs, _ = wrapped.reset(seed=0)
+        batch = env.reset_batch(seed=0)
+        ended_at, pending = None, False
+        for t, action in enumerate(actions):
+            obs, rewards, terminated, truncated, infos = wrapped.step(action)
+            if pending:  # copy 0 resets on this step, ignoring its actions; reward 0
+                pending = False
+                batch = env.reset_batch()
+                assert rewards[0] == 0.0 and not (terminated[0] or truncated[0])
+            else:
+                batch = env.step_batch(SwarmAction(**{k: v[:2] for k, v in action.items()}))
+                assert rewards[0] == batch.rewards
+                pending = batch.episode is not None
+            np.testing.assert_array_equal(obs[:2], batch.observations)
+            if pending and ended_at is None:
+                ended_at = t
+                assert infos["_swarm_episode"][:2].all()
+                assert infos["swarm_episode"][0] == batch.episode
+                assert infos["_episode"][:2].all()  # the wrapper's own statistics
+        assert ended_at is not None
+    finally:
+        wrapped.close()
+    with pytest.raises(ValueError, match="autoreset_mode='Disabled' is not allowed"):
+        SwarmVectorEnv([2], autoreset_mode="Disabled")

@@ -37,6 +37,25 @@ def test_paper_preset_is_the_study_grid() -> None:
     assert not spec.maps.enabled
 
 
+def test_set_overrides_every_policy_and_matches_the_spec_file_rows(tmp_path: Path) -> None:
+    """``sweep --set physics=fast`` gives the rows of a spec file with that keyword in [env]."""
+    spec = preset("paper").with_env({"physics": "fast", "n_robots": [4, 6]})
+    tasks = spec.validate(STRATEGIES)
+    assert len(tasks) == 3 * 2 * 3 * 30  # the per-policy N axes gave way to the override
+    assert {t.env["physics"] for t in tasks} == {"fast"}
+    assert {t.env["n_robots"] for t in tasks} == {4, 6}
+    path = tmp_path / "paper_fast.toml"
+    path.write_text(
+        'name = "paper"\nseeds = 30\n[env]\ncomm_range = [0.4, 0.8, 1.2]\nmax_cycles = 60000\n'
+        'physics = "fast"\nn_robots = [4, 6]\n'
+        + "".join(f'[[policies]]\nname = "{n}"\n' for n in STRATEGIES[:3])
+    )
+    assert {t.key for t in load_spec(path).validate(STRATEGIES)} == {t.key for t in tasks}
+    with pytest.raises(SpecError, match="physics"):
+        preset("smoke").with_env({"physics": "ode"}).validate(STRATEGIES)
+    assert preset("smoke").with_env({}) == preset("smoke")
+
+
 @pytest.mark.parametrize("name", ["quick", "smoke"])
 def test_small_presets_validate(name: str) -> None:
     tasks = preset(name).validate(STRATEGIES)

@@ -193,3 +193,16 @@ def test_report_warns_when_other_env_keywords_are_pooled(tmp_path: Path) -> None
     run_sweep(two, tmp_path, workers=1, progress=False)
     warning = [ln for ln in write_report(tmp_path).read_text().splitlines() if "Warning" in ln]
     assert len(warning) == 1 and "`max_cycles`" in warning[0] and "`n_robots`" not in warning[0]
+
+
+def test_sweep_set_applies_an_env_keyword_to_every_row(tmp_path: Path) -> None:
+    out = tmp_path / "results"
+    sets = ["--set", "physics=fast", "--set", "max_cycles=20"]
+    code = commands.main(["sweep", "--preset", "smoke", "--out", str(out), "--workers", "1",
+                          "--no-progress", *sets])  # fmt: skip
+    assert code == 0
+    rows = ResultsDir(out).read()
+    assert len(rows) == 6 and set(rows["physics"]) == {"fast"}  # 3 strategies x 2 sizes
+    assert set(rows["max_cycles"]) == {20}
+    bad = commands.main(["sweep", "--preset", "smoke", "--out", str(out), "--set", "physics=ode"])
+    assert bad == 2  # refused before any episode, naming the keyword

@@ -22,6 +22,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from swarm_decision_env.cli import add_command
+from swarm_decision_env.cli_values import parse_sets
 from swarm_decision_env.study.presets import PRESETS
 
 
@@ -48,6 +49,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
     try:
         spec = load_spec(args.spec) if args.spec else preset(args.preset)
+        spec = spec.with_env(parse_sets(args.set))
         if args.maps:
             spec = spec.with_maps(True)
         _warm_up(spec)
@@ -127,6 +129,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--retry-errors", action="store_true",
                    help="re-run episodes whose rows recorded an error")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="set an env keyword for every policy (repeatable; TOML values, a "
+                        "list is a grid axis), e.g. --set physics=fast")  # fmt: skip
     p.set_defaults(func=_sweep)
 
     p = add_command(subparsers, "plot", help="draw the study's figures from a results folder")

@@ -337,6 +337,22 @@ class SweepSpec:
         _validate_maps(self.maps)
         return tasks
 
+    def with_env(self, overrides: Mapping[str, Any]) -> SweepSpec:
+        """Return a copy with env keywords set for every policy (``sweep --set``).
+
+        Each key replaces the value in ``[env]`` and in every policy's own
+        env (a list is a grid axis, as in a spec file); :meth:`validate`
+        checks the result before anything runs.
+        """
+        if not overrides:
+            return self
+        policies = tuple(
+            dataclasses.replace(pol, env={k: v for k, v in pol.env.items() if k not in overrides})
+            for pol in self.policies
+        )
+        return dataclasses.replace(self, env={**dict(self.env), **dict(overrides)},
+                                   policies=policies)  # fmt: skip
+
     def with_maps(self, enabled: bool = True) -> SweepSpec:
         """Return a copy with maps switched on (or off)."""
         m = self.maps

@@ -381,7 +381,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             contact=world.readings.contact,
             conflicts=world.replicas.conflicts.copy(),
             opinion=np.asarray(opinions, np.int8).copy(),
-            zone=world.readings.zone.copy(),
+            zone=world.zones(),
             position=world.positions.copy(),
             heading=world.headings.copy(),
             episode=episode,

@@ -2,10 +2,12 @@
 
 The vector envs (:class:`swarm_decision_env.vector.SwarmVectorEnv` and the
 training package's ``SwarmVecEnv``) hold many copies of the swarm env. A
-:class:`CopyPool` splits them into groups, one per worker process (or a single
-group in this process), and forwards each command (``reset``, ``step``) with
-one item per copy, so a step costs one message per worker, not one per copy
-or per robot. What a group is (its ``reset`` and ``step``) is up to the
+:class:`CopyPool` splits them into groups, one per worker, and forwards each
+command (``reset``, ``step``) with one item per copy, so a step costs one
+message per worker process, not one per copy or per robot. The first group
+runs in this process (the driver steps it while the worker processes step
+theirs), so ``workers`` = W keeps W processes busy, not W + 1 of which one
+waits. What a group is (its ``reset`` and ``step``) is up to the
 caller: any picklable factory ``factory(*args, sizes)`` that returns an
 object with ``reset(items)``, ``step(items)`` and ``close()``, each taking
 and returning one item per copy of the group, in order.
@@ -89,18 +91,21 @@ class CopyPool:
             size of each of its copies (picklable, as are ``args``).
         args: The factory's leading arguments.
         sizes: Swarm size of every copy, in copy order.
-        workers: Processes (1: one group in this process). Copies are split
-            between them by :func:`split_copies`.
+        workers: Groups, each stepped by its own process: the first by this
+            one, the others by ``workers - 1`` worker processes (1: every copy
+            in this process). Copies are split between them by
+            :func:`split_copies`.
         start_method: ``multiprocessing`` start method (default
             ``"forkserver"`` where available, else ``"spawn"``).
         name: The owner's name, for error messages.
 
     Raises:
         TypeError, ValueError: For a size or ``workers`` that is not an int >= 1.
-        RuntimeError: With ``workers`` > 1, if a worker fails or dies (its
-            traceback in the message); the pool is then closed and every later
-            call raises. With one group in this process a group's error
-            propagates as it is and the pool stays open.
+        RuntimeError: With ``workers`` > 1, if a group fails (in this process
+            or in a worker: its traceback in the message) or a worker dies;
+            the pool is then closed and every later call raises. With one
+            group (``workers`` = 1) a group's error propagates as it is and
+            the pool stays open.
     """
 
     def __init__(
@@ -128,7 +133,7 @@ class CopyPool:
         )
         ctx: Any = mp.get_context(method)
         try:
-            for group in self.groups:
+            for group in self.groups[1:]:
                 parent, child = ctx.Pipe()
                 self._conns.append(parent)
                 proc = ctx.Process(
@@ -138,11 +143,22 @@ class CopyPool:
                 proc.start()
                 self._procs.append(proc)
                 child.close()
+            # The first group is built here while the workers build theirs.
+            self._local = self._run_local(factory, *args, [self.sizes[i] for i in self.groups[0]])
             for conn in self._conns:
                 self._receive(conn)  # the copies are built
         except BaseException:  # a worker failed, or start() could not pickle, or Ctrl-C
             self.close()
             raise
+
+    def _run_local(self, function: Callable[..., Any], *args: Any) -> Any:
+        """Call ``function`` for the first group; with workers, a failure reads as a worker's."""
+        if not self._conns:
+            return function(*args)
+        try:
+            return function(*args)
+        except Exception as exc:
+            raise RuntimeError(f"a {self.name} worker failed:\n{traceback.format_exc()}") from exc
 
     def _receive(self, conn: Connection) -> Any:
         try:
@@ -168,15 +184,19 @@ class CopyPool:
             raise ValueError(
                 f"{command} takes one item per copy: {len(items)} for {len(self.sizes)} copies"
             )
-        if self._local is not None:
-            method = self._local.step if command == "step" else self._local.reset
+        assert self._local is not None
+        method = self._local.step if command == "step" else self._local.reset
+        if not self._conns:
             return list(method(items))
-        messages = [(command, [items[i] for i in group]) for group in self.groups]
+        local, *remote = self.groups
         try:
-            for conn, message in zip(self._conns, messages, strict=True):
-                conn.send(message)
+            for conn, group in zip(self._conns, remote, strict=True):
+                conn.send((command, [items[i] for i in group]))
             results: list[Any] = [None] * len(self.sizes)
-            for conn, group in zip(self._conns, self.groups, strict=True):
+            mine = self._run_local(method, [items[i] for i in local])
+            for i, result in zip(local, mine, strict=True):
+                results[i] = result
+            for conn, group in zip(self._conns, remote, strict=True):
                 for i, result in zip(group, self._receive(conn), strict=True):
                     results[i] = result
         except OSError as exc:  # a worker died: stop them all

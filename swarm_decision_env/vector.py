@@ -8,8 +8,10 @@ Dict), as parameter sharing needs: a
 shared policy maps a (M, D) batch of observations to a batch of actions, a
 dict of arrays with M rows (``action_space`` is the Dict space batched). Each
 copy steps through ``step_batch``, so nothing per robot goes through Python
-dicts, and copies can run in ``workers`` processes (one per core), which
-exchange one set of arrays per copy per step with the driver.
+dicts, and copies can run in ``workers`` processes (one per core; this
+process steps the first group while the worker processes step theirs). The
+actions, observations, rewards and per-robot infos travel through arrays in
+shared memory (:mod:`swarm_decision_env.shared_arrays`), not through pipes.
 
 Sub-env order: copy by copy, robots in ``possible_agents`` order inside a
 copy. Rewards are each copy's team reward, given to each of its robots.
@@ -48,92 +50,124 @@ from gymnasium.vector.utils import batch_space
 from swarm_decision_env.actions import ACTION_KEYS, SwarmAction
 from swarm_decision_env.copy_pool import CopyPool
 from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.shared_arrays import ArraySpec, SharedArrays, SharedHandle
 from swarm_decision_env.validation import check_int
 
 ROBOT_INFO_KEYS = ("avoiding", "contact", "conflicts", "opinion", "zone")
 
 
 @dataclass
-class CopyResult:
-    """What one copy returns for a reset or a step.
+class CopyEnd:
+    """What a copy whose episode ended on this step sends back (the rest is in the shared arrays).
 
     Attributes:
-        observations: The observations to act on next (the new episode's after an end).
-        reward: The copy's team reward (0 on reset).
-        terminated: The episode ended in a consensus on this step.
-        truncated: It ended on the limit.
-        robot_info: The per-robot arrays of :data:`ROBOT_INFO_KEYS`.
-        final_obs: The ended episode's last observations (None if it goes on).
-        final_robot_info: The ended episode's last per-robot arrays (None if it goes on).
-        episode: The ended episode's metrics (None if it goes on).
+        episode: The ended episode's metrics.
+        final_obs: Its last observations (same-step auto-reset; None in next-step mode).
+        final_robot_info: Its last per-robot arrays of :data:`ROBOT_INFO_KEYS` (likewise).
     """
 
-    observations: np.ndarray
-    reward: float
-    terminated: bool
-    truncated: bool
-    robot_info: tuple[np.ndarray, ...]
+    episode: dict[str, Any]
     final_obs: np.ndarray | None = None
     final_robot_info: tuple[np.ndarray, ...] | None = None
-    episode: dict[str, Any] | None = None
 
 
 def _robot_info(batch: BatchStep) -> tuple[np.ndarray, ...]:
     return tuple(getattr(batch, key) for key in ROBOT_INFO_KEYS)
 
 
+def shared_specs(
+    sizes: Sequence[int], obs_size: int, action: SwarmAction, info: Sequence[np.ndarray]
+) -> list[ArraySpec]:
+    """The arrays that the driver and the copy groups exchange each step.
+
+    Args:
+        sizes: Swarm size of each copy (M = their sum rows per robot array).
+        obs_size: Length D of a robot's observation.
+        action: A validated action of any row count (gives each field's dtype and row shape).
+        info: One robot's-worth example of each :data:`ROBOT_INFO_KEYS` array (their dtypes).
+    """
+    m, k = int(sum(sizes)), len(sizes)
+    specs = [ArraySpec("obs", (m, obs_size), "float32")]
+    for key in ACTION_KEYS:
+        field = getattr(action, key)
+        specs.append(ArraySpec(f"action_{key}", (m, *field.shape[1:]), field.dtype.str))
+    for key, example in zip(ROBOT_INFO_KEYS, info, strict=True):
+        specs.append(ArraySpec(key, (m,), example.dtype.str))
+    specs += [ArraySpec("reward", (k,), "float64"), ArraySpec("terminated", (k,), "bool"),
+              ArraySpec("truncated", (k,), "bool")]  # fmt: skip
+    return specs
+
+
 class EnvCopies:
     """Copies of the swarm env stepped one after the other in one process.
 
     The :class:`~swarm_decision_env.copy_pool.CopyPool` group of
-    :class:`SwarmVectorEnv`.
+    :class:`SwarmVectorEnv`. Each step's actions are read from, and the
+    observations, rewards, flags and per-robot infos written to, the driver's
+    shared arrays, at the rows of each copy; only an ended episode's extras
+    travel back as :class:`CopyEnd`.
 
     Args:
         env_kwargs: Env keywords shared by the copies (no ``n_robots``).
-        sizes: Swarm size of each copy.
+        next_step: Next-step auto-reset (else same-step).
+        handle: The shared arrays (:func:`shared_specs`).
+        all_sizes: Swarm size of every copy of the vector env (gives the rows).
+        sizes: Swarm size of each copy of this group.
     """
 
     def __init__(
-        self, env_kwargs: Mapping[str, Any], next_step: bool, sizes: Sequence[int]
-    ) -> None:
+        self, env_kwargs: Mapping[str, Any], next_step: bool, handle: SharedHandle,
+        all_sizes: Sequence[int], sizes: Sequence[int],
+    ) -> None:  # fmt: skip
+        self.shared = SharedArrays.attach(handle)
+        self.rows = np.concatenate([[0], np.cumsum(all_sizes)]).astype(int)
         self.envs = [SwarmDecisionEnv(**{**env_kwargs, "n_robots": n}) for n in sizes]
         self.next_step = next_step
         self.ended = [False] * len(self.envs)  # next-step mode: reset on the next step
 
-    def reset(self, seeds: Sequence[int | None]) -> list[CopyResult]:
-        """Start every copy's episode with its seed."""
-        out = []
-        for env, seed in zip(self.envs, seeds, strict=True):
-            batch = env.reset_batch(seed=seed)
-            out.append(CopyResult(batch.observations, 0.0, False, False, _robot_info(batch)))
-        self.ended = [False] * len(self.envs)
-        return out
+    def _write(self, k: int, batch: BatchStep, reward: float, terminated: bool,
+               truncated: bool) -> None:  # fmt: skip
+        a, b = self.rows[k], self.rows[k + 1]
+        shared = self.shared
+        shared["obs"][a:b] = batch.observations
+        for key in ROBOT_INFO_KEYS:
+            shared[key][a:b] = getattr(batch, key)
+        shared["reward"][k] = reward
+        shared["terminated"][k] = terminated
+        shared["truncated"][k] = truncated
 
-    def step(self, actions: Sequence[tuple[np.ndarray, ...]]) -> list[CopyResult]:
-        """Step every copy with its robots' action arrays; reset those that ended."""
-        out = []
-        for k, (env, fields) in enumerate(zip(self.envs, actions, strict=True)):
-            if self.ended[k]:  # next-step mode: this step's actions are ignored
-                self.ended[k] = False
-                batch = env.reset_batch()
-                out.append(CopyResult(batch.observations, 0.0, False, False, _robot_info(batch)))
+    def reset(self, items: Sequence[tuple[int, int | None]]) -> list[None]:
+        """Start every copy's episode: items are (copy index, seed)."""
+        for env, (k, seed) in zip(self.envs, items, strict=True):
+            self._write(k, env.reset_batch(seed=seed), 0.0, False, False)
+        self.ended = [False] * len(self.envs)
+        return [None] * len(self.envs)
+
+    def step(self, items: Sequence[int]) -> list[CopyEnd | None]:
+        """Step every copy (items: copy indices) with its rows of the shared actions."""
+        out: list[CopyEnd | None] = []
+        shared = self.shared
+        for j, (env, k) in enumerate(zip(self.envs, items, strict=True)):
+            if self.ended[j]:  # next-step mode: this step's actions are ignored
+                self.ended[j] = False
+                self._write(k, env.reset_batch(), 0.0, False, False)
+                out.append(None)
                 continue
-            batch = env.step_validated(SwarmAction(*fields))  # validated by the driver
-            result = CopyResult(
-                batch.observations, batch.rewards, batch.terminated, batch.truncated,
-                _robot_info(batch),
-            )  # fmt: skip
+            a, b = self.rows[k], self.rows[k + 1]
+            action = SwarmAction(*(shared[f"action_{key}"][a:b] for key in ACTION_KEYS))
+            batch = env.step_validated(action)  # validated by the driver
+            end: CopyEnd | None = None
             if batch.episode is not None and self.next_step:
-                self.ended[k] = True
-                result.episode = batch.episode
+                self.ended[j] = True
+                end = CopyEnd(batch.episode)
             elif batch.episode is not None:
-                result.final_obs = batch.observations
-                result.final_robot_info = result.robot_info
-                result.episode = batch.episode
+                end = CopyEnd(batch.episode, batch.observations, _robot_info(batch))
                 first = env.reset_batch()
-                result.observations = first.observations
-                result.robot_info = _robot_info(first)
-            out.append(result)
+                self._write(k, first, batch.rewards, batch.terminated, batch.truncated)
+                out.append(end)
+                continue
+            self._write(k, batch, batch.rewards, batch.terminated, batch.truncated)
+            out.append(end)
         return out
 
     def close(self) -> None:
@@ -197,15 +231,27 @@ class SwarmVectorEnv(VectorEnv):
         self.single_observation_space = probe.observation_space(agent)
         self.single_action_space: spaces.Dict = probe.action_space(agent)
         self.keys = probe.config.stigmergy_keys
+        example = _robot_info(probe.reset_batch(seed=0))
         probe.close()
-        self._pool = CopyPool(
-            EnvCopies, (dict(env_kwargs), mode == AutoresetMode.NEXT_STEP), list(sizes),
-            workers, start_method, "SwarmVectorEnv",
-        )  # fmt: skip
-        self.sizes = list(self._pool.sizes)
+        self.sizes = [int(n) for n in sizes]
         self._robot_names = [
             f"robot_{i} of copy {k}" for k, n in enumerate(self.sizes) for i in range(n)
         ]
+        m = len(self._robot_names)
+        zero = {key: np.zeros(m) for key in ACTION_KEYS}
+        zero["move"] = np.zeros((m, 2))
+        zero["put"] = zero["put_value"] = zero["get"] = np.zeros((m, self.keys))
+        action = SwarmAction(**zero).validated(self._robot_names, self.keys)  # the fields' dtypes
+        obs_size = int(self.single_observation_space.shape[0])
+        self._shared = SharedArrays.create(shared_specs(self.sizes, obs_size, action, example))
+        try:
+            next_step = mode == AutoresetMode.NEXT_STEP
+            self._pool = CopyPool(
+                EnvCopies, (dict(env_kwargs), next_step, self._shared.handle, self.sizes),
+                self.sizes, workers, start_method, "SwarmVectorEnv",
+            )  # fmt: skip
+        finally:
+            self._shared.unlink()  # every group has mapped it (or none will)
         self.offsets = np.concatenate([[0], np.cumsum(self.sizes)]).astype(int)
         self.num_envs = int(self.offsets[-1])
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -254,8 +300,8 @@ class SwarmVectorEnv(VectorEnv):
             seeds[k] = int(value)
         if isinstance(seed, (int, np.integer)):
             super().reset(seed=int(seed))  # np_random and np_random_seed follow the seed
-        results: list[CopyResult] = self._pool.call("reset", seeds)
-        obs, _, _, _, infos = self._gather(results)
+        ends: list[CopyEnd | None] = self._pool.call("reset", list(enumerate(seeds)))
+        obs, _, _, _, infos = self._gather(ends)
         return obs, infos
 
     def step(
@@ -278,13 +324,10 @@ class SwarmVectorEnv(VectorEnv):
                 field (and the robot and its copy for a value that is not finite);
                 no copy steps then.
         """
-        fields = self._fields(actions)
-        per_copy = [
-            tuple(field[a:b] for field in fields)
-            for a, b in zip(self.offsets[:-1], self.offsets[1:], strict=True)
-        ]
-        results: list[CopyResult] = self._pool.call("step", per_copy)
-        return self._gather(results)
+        for key, field in zip(ACTION_KEYS, self._fields(actions), strict=True):
+            self._shared[f"action_{key}"][:] = field
+        ends: list[CopyEnd | None] = self._pool.call("step", list(range(self.copies)))
+        return self._gather(ends)
 
     def _fields(self, actions: Mapping[str, Any] | SwarmAction) -> list[np.ndarray]:
         if isinstance(actions, SwarmAction):
@@ -309,53 +352,48 @@ class SwarmVectorEnv(VectorEnv):
         return [getattr(action, key) for key in ACTION_KEYS]
 
     def _gather(
-        self, results: list[CopyResult]
+        self, ends: list[CopyEnd | None]
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         m = self.num_envs
-        obs = np.concatenate([r.observations for r in results]).astype(np.float32, copy=False)
+        shared = self._shared
+        obs = shared["obs"].copy()
         sizes = self.sizes
-        rewards = np.repeat([r.reward for r in results], sizes).astype(np.float64)
-        terminated = np.repeat([r.terminated for r in results], sizes)
-        truncated = np.repeat([r.truncated for r in results], sizes)
+        rewards = np.repeat(shared["reward"], sizes)
+        terminated = np.repeat(shared["terminated"], sizes)
+        truncated = np.repeat(shared["truncated"], sizes)
         infos: dict[str, Any] = {}
-        for i, key in enumerate(ROBOT_INFO_KEYS):
-            infos[key] = np.concatenate([r.robot_info[i] for r in results])
+        for key in ROBOT_INFO_KEYS:
+            infos[key] = shared[key].copy()
             infos[f"_{key}"] = np.ones(m, np.bool_)
         infos["copy"] = self.copy_of_robot.copy()
         infos["_copy"] = np.ones(m, np.bool_)
-        if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP:
-            ended = [k for k, r in enumerate(results) if r.episode is not None]
-            if ended:  # the episode ended on this step; the copy resets on the next
-                mask = np.zeros(m, np.bool_)
-                episode = np.full(m, None, dtype=object)
-                for k in ended:
-                    a, b = int(self.offsets[k]), int(self.offsets[k + 1])
-                    mask[a:b] = True
-                    episode[a:b] = [results[k].episode] * (b - a)
-                infos.update(swarm_episode=episode, _swarm_episode=mask)
+        ended = [(k, end) for k, end in enumerate(ends) if end is not None]
+        if not ended:
             return obs, rewards, terminated, truncated, infos
-        ended = [k for k, r in enumerate(results) if r.episode is not None]
-        if ended:
-            mask = np.zeros(m, np.bool_)
-            final_obs = np.full(m, None, dtype=object)
-            final: dict[str, Any] = {}
-            for key in ROBOT_INFO_KEYS:
-                final[key] = np.zeros_like(infos[key])
-            final["swarm_episode"] = np.full(m, None, dtype=object)
-            for k in ended:
-                a, b = int(self.offsets[k]), int(self.offsets[k + 1])
-                last, last_info = results[k].final_obs, results[k].final_robot_info
-                assert last is not None and last_info is not None
-                mask[a:b] = True
-                for row in range(a, b):
-                    final_obs[row] = last[row - a]
-                    final["swarm_episode"][row] = results[k].episode
-                for i, key in enumerate(ROBOT_INFO_KEYS):
-                    final[key][a:b] = last_info[i]
-            for key in (*ROBOT_INFO_KEYS, "swarm_episode"):
-                final[f"_{key}"] = mask.copy()
-            infos.update(final_obs=final_obs, _final_obs=mask.copy(), final_info=final,
-                         _final_info=mask.copy())  # fmt: skip
+        mask = np.zeros(m, np.bool_)
+        episode = np.full(m, None, dtype=object)
+        for k, end in ended:
+            a, b = int(self.offsets[k]), int(self.offsets[k + 1])
+            mask[a:b] = True
+            episode[a:b] = [end.episode] * (b - a)
+        if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP:
+            # The episode ended on this step; the copy resets on the next.
+            infos.update(swarm_episode=episode, _swarm_episode=mask)
+            return obs, rewards, terminated, truncated, infos
+        final_obs = np.full(m, None, dtype=object)
+        final: dict[str, Any] = {key: np.zeros_like(infos[key]) for key in ROBOT_INFO_KEYS}
+        final["swarm_episode"] = episode
+        for k, end in ended:
+            a, b = int(self.offsets[k]), int(self.offsets[k + 1])
+            assert end.final_obs is not None and end.final_robot_info is not None
+            for row in range(a, b):
+                final_obs[row] = end.final_obs[row - a]
+            for key, values in zip(ROBOT_INFO_KEYS, end.final_robot_info, strict=True):
+                final[key][a:b] = values
+        for key in (*ROBOT_INFO_KEYS, "swarm_episode"):
+            final[f"_{key}"] = mask.copy()
+        infos.update(final_obs=final_obs, _final_obs=mask.copy(), final_info=final,
+                     _final_info=mask.copy())  # fmt: skip
         return obs, rewards, terminated, truncated, infos
 
     def close_extras(self, **kwargs: Any) -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -135,6 +137,47 @@ def test_a_failing_worker_raises_and_closes_the_pool() -> None:
         pool.call("step", [0, 1])
     with pytest.raises(ValueError, match="one item per copy"):
         copy_pool.CopyPool(_FailingGroup, ({},), [2], workers=1).call("step", [0, 1])
+
+
+def test_a_failing_group_in_the_driver_raises_and_closes_the_pool() -> None:
+    from swarm_decision_env import copy_pool
+
+    pool = copy_pool.CopyPool(
+        _FailingHere, (os.getpid(),), [2, 3], workers=2, name="TestPool"
+    )  # the first group runs in this process, the second in a worker
+    assert pool.call("reset", [0, 1]) == [0, 1]
+    with pytest.raises(RuntimeError, match="a TestPool worker failed:(.|\\n)*boom in the driver"):
+        pool.call("step", [0, 1])
+    assert pool.closed
+    assert all(not proc.is_alive() for proc in pool._procs)
+
+
+def test_no_shared_memory_file_outlives_construction() -> None:
+    venv = SwarmVectorEnv([2, 3], workers=2, **KW)
+    try:
+        assert not os.path.exists(venv._shared.handle.path)  # unlinked, still mapped
+        obs, _ = venv.reset(seed=0)
+        assert obs.shape == (5, venv.single_observation_space.shape[0])
+    finally:
+        venv.close()
+
+
+class _FailingHere:
+    """A copy group whose step fails in the process given (the driver)."""
+
+    def __init__(self, pid: int, sizes: list[int]) -> None:
+        self.pid = pid
+
+    def reset(self, items: list) -> list:
+        return list(items)
+
+    def step(self, items: list) -> list:
+        if os.getpid() == self.pid:
+            raise ArithmeticError("boom in the driver")
+        return list(items)
+
+    def close(self) -> None:
+        pass
 
 
 class _FailingGroup:

@@ -13,7 +13,7 @@ from pettingzoo import ParallelEnv
 from swarm_decision_env.actions import SwarmAction, action_space
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.constants import OPINION_NAMES, ZONE_NAMES
-from swarm_decision_env.metrics import MetricsTracker
+from swarm_decision_env.metrics import MetricsTracker, total
 from swarm_decision_env.observation import ObservationLayout, fill_observations
 from swarm_decision_env.placement import start_poses
 from swarm_decision_env.scenarios import task_for
@@ -341,7 +341,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
                 f"expected ({self.config.n_robots}, 2)"
             )
         action = self.task.begin_tick(world, action)
-        conflicts_before = int(world.replicas.conflicts.sum())
+        conflicts_before = total(world.replicas.conflicts)
         position_before = world.positions.copy()
         heading_before = world.headings.copy()
         readings = world.step(action)

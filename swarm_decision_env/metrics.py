@@ -58,10 +58,45 @@ def avoiding(proximity: np.ndarray) -> np.ndarray:
 
 def consensus_of(opinions: np.ndarray) -> int:
     """Return OPINION_A or OPINION_B if every robot declares it, else OPINION_UNDECIDED."""
-    first = int(opinions[0])
-    if first != OPINION_UNDECIDED and bool(np.all(opinions == first)):
-        return first
-    return OPINION_UNDECIDED
+    return int(_consensus(np.asarray(opinions)))
+
+
+@njit(cache=True)
+def _consensus(opinions: np.ndarray) -> int:
+    if opinions.shape[0] == 0:
+        raise IndexError("consensus of no opinions")
+    first = opinions[0]
+    if first == OPINION_UNDECIDED:
+        return OPINION_UNDECIDED
+    for i in range(1, opinions.shape[0]):
+        if opinions[i] != first:
+            return OPINION_UNDECIDED
+    return int(first)
+
+
+@njit(cache=True)
+def total(values: np.ndarray) -> int:
+    """The sum of an int array as a Python int (a compiled loop: cheaper than ``.sum()`` here)."""
+    out = 0
+    for i in range(values.shape[0]):
+        out += values[i]
+    return out
+
+
+@njit(cache=True)
+def _tally(
+    avoiding_now: np.ndarray, bytes_now: np.ndarray, avoid_ticks: np.ndarray,
+    bytes_sent: np.ndarray,
+) -> tuple[int, int]:  # fmt: skip
+    avoiders = 0
+    sent = 0
+    for i in range(avoiding_now.shape[0]):
+        if avoiding_now[i]:
+            avoid_ticks[i] += 1
+            avoiders += 1
+        bytes_sent[i] += bytes_now[i]
+        sent += bytes_now[i]
+    return avoiders, sent
 
 
 @dataclass
@@ -115,12 +150,23 @@ class MetricsTracker:
         self.ticks = 0
         self.consensus = OPINION_UNDECIDED
 
-    def update(self, avoiding_now: np.ndarray, bytes_now: np.ndarray, consensus: int) -> None:
-        """Record one tick and the consensus of its opinions (see :func:`consensus_of`)."""
+    def update(
+        self, avoiding_now: np.ndarray, bytes_now: np.ndarray, consensus: int
+    ) -> tuple[int, int]:
+        """Record one tick and the consensus of its opinions (see :func:`consensus_of`).
+
+        Args:
+            avoiding_now: Each robot's avoidance predicate this tick, bool (N,).
+            bytes_now: Bytes each robot sent this tick, int (N,).
+            consensus: The tick's consensus.
+
+        Returns:
+            The robots avoiding and the bytes sent this tick, over the swarm.
+        """
         self.ticks += 1
-        self.avoid_ticks += avoiding_now
-        self.bytes_sent += bytes_now
         self.consensus = consensus
+        avoiders, sent = _tally(avoiding_now, bytes_now, self.avoid_ticks, self.bytes_sent)
+        return int(avoiders), int(sent)
 
     def correct(self) -> bool | None:
         """Whether the current consensus is the better zone.

@@ -148,6 +148,35 @@ class Radio:
         """Queue one belief broadcast per robot whose tag is not TAG_NONE (latest wins)."""
         _queue_broadcasts(tags, values, self.bc_pending, self.bc_tag, self.bc_value)
 
+    def losses(
+        self, indptr: np.ndarray, indices: np.ndarray, rng: np.random.Generator,
+        silent: np.ndarray | None = None, deaf: np.ndarray | None = None,
+    ) -> np.ndarray:  # fmt: skip
+        """Which of this tick's links lose their packet; keep the links as :attr:`links`.
+
+        Call after the outbox is filled: a silent robot's packet is emptied
+        there. See :meth:`exchange` for the arguments.
+
+        Returns:
+            One flag per entry of ``indices`` (a sender-to-receiver link).
+        """
+        o = self.outbox
+        lost: np.ndarray
+        if self.packet_loss > 0.0:
+            lost = np.asarray(rng.random(indices.shape[0]) < self.packet_loss)
+        else:
+            lost = np.zeros(indices.shape[0], np.bool_)
+        if silent is not None and silent.any():
+            o.bc_tag[silent] = TAG_NONE
+            o.st_type[silent] = MSG_NONE
+            o.bytes[silent] = 0
+            lost |= silent[indices]
+        if deaf is not None and deaf.any():
+            receiver = np.repeat(np.arange(indptr.shape[0] - 1), np.diff(indptr))
+            lost |= deaf[receiver]
+        self.links = (indptr, indices)
+        return lost
+
     def exchange(
         self, indptr: np.ndarray, indices: np.ndarray, replicas: Replicas,
         rng: np.random.Generator, silent: np.ndarray | None = None,
@@ -172,19 +201,6 @@ class Radio:
             q.q_type, q.q_value, q.q_ts, q.q_writer,
             o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer, o.bytes,
         )  # fmt: skip
-        lost: np.ndarray
-        if self.packet_loss > 0.0:
-            lost = np.asarray(rng.random(indices.shape[0]) < self.packet_loss)
-        else:
-            lost = np.zeros(indices.shape[0], np.bool_)
-        if silent is not None and silent.any():
-            o.bc_tag[silent] = TAG_NONE
-            o.st_type[silent] = MSG_NONE
-            o.bytes[silent] = 0
-            lost |= silent[indices]
-        if deaf is not None and deaf.any():
-            receiver = np.repeat(np.arange(indptr.shape[0] - 1), np.diff(indptr))
-            lost |= deaf[receiver]
-        self.links = (indptr, indices)
+        lost = self.losses(indptr, indices, rng, silent, deaf)
         _hear_broadcasts(indptr, indices, lost, o.bc_tag, o.bc_value, self.heard)
         replicas.deliver(indptr, indices, lost, o.st_type, o.st_value, o.st_ts, o.st_writer)

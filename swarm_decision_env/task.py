@@ -24,7 +24,7 @@ import numpy as np
 from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.constants import OPINION_UNDECIDED, ZONE_A, ZONE_B, ZONE_NEST
-from swarm_decision_env.metrics import MetricsTracker, consensus_of
+from swarm_decision_env.metrics import MetricsTracker, consensus_of, total
 from swarm_decision_env.world import World
 
 
@@ -126,15 +126,14 @@ class DecisionTask:
         cfg = self.config
         tracker = self.tracker
         sent = world.radio.outbox.bytes
-        tracker.update(avoid, sent, self.consensus(action.opinion))
+        avoiders, sent_total = tracker.update(avoid, sent, self.consensus(action.opinion))
         self.record(world, action)
         n = cfg.n_robots
-        conflicts = world.replicas.conflicts
         reward = (
             cfg.reward_time
-            + cfg.reward_avoidance * float(np.count_nonzero(avoid)) / n
-            + cfg.reward_conflict * (int(conflicts.sum()) - conflicts_before) / n
-            + cfg.reward_radio_byte * float(sent.sum()) / n
+            + cfg.reward_avoidance * float(avoiders) / n
+            + cfg.reward_conflict * (total(world.replicas.conflicts) - conflicts_before) / n
+            + cfg.reward_radio_byte * float(sent_total) / n
         )
         terminated = self.is_final(tracker.consensus)
         correct = tracker.correct()

@@ -24,6 +24,7 @@ from swarm_decision_env.placement import place_robots
 from swarm_decision_env.radio import Radio
 from swarm_decision_env.sensors import SENSING_REACH, occluder_reach, sense_kernel
 from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, KEEP_LOCAL_SUFFIX, Replicas
+from swarm_decision_env.tick_kernels import begin_world_tick, hear_and_sense, links_and_packets
 
 
 def make_physics(
@@ -152,6 +153,45 @@ class World:
 
         Returns:
             The sensor readings after the tick.
+        """
+        # The calls of step_by_parts, grouped into four compiled calls
+        # (swarm_decision_env.tick_kernels): the same kernels in the same order.
+        cfg = self.config
+        q, radio, o = self.replicas, self.radio, self.radio.outbox
+        forward, turn = begin_world_tick(
+            action.put, action.put_value, action.get, action.broadcast, action.belief,
+            action.move, q.known, q.value, q.ts, q.writer, q.q_type, q.q_value, q.q_ts,
+            q.q_writer, radio.bc_pending, radio.bc_tag, radio.bc_value, self.turning,
+            cfg.max_speed, WHEEL_DISTANCE,
+        )  # fmt: skip
+        physics = self.physics
+        physics.step(forward, turn)
+        pos, heading = physics.positions, physics.headings
+        arena, floor = self.arena, self.floor
+        indptr, indices = links_and_packets(
+            pos, cfg.comm_range, arena.half, radio.packet_bytes, radio.bc_pending, radio.bc_tag,
+            radio.bc_value, q.q_type, q.q_value, q.q_ts, q.q_writer, o.bc_tag, o.bc_value,
+            o.st_type, o.st_value, o.st_ts, o.st_writer, o.bytes,
+        )  # fmt: skip
+        lost = radio.losses(indptr, indices, self.rng, self.silent, self.deaf)
+        q.deliver(indptr, indices, lost, o.st_type, o.st_value, o.st_ts, o.st_writer)
+        tiles = floor.tiles
+        proximity, contact, light, ground, beacon, zone, avoiding = hear_and_sense(
+            indptr, indices, lost, o.bc_tag, o.bc_value, radio.heard, pos, heading,
+            arena.wall_face, self._inside_miss, self._sensing_reach, arena.half, arena.light,
+            self._light_quirk, floor.uniform_draws(4 * pos.shape[0], self.rng), floor.rho,
+            self._no_tiles if tiles is None else tiles, arena.zone_edge, cfg.tile_size,
+            arena.beacons, arena.beacon_zone, arena.beacon_range,
+        )  # fmt: skip
+        self.readings = Readings(proximity, light, ground, beacon, contact, avoiding, zone)
+        return self.readings
+
+    def step_by_parts(self, action: SwarmAction) -> Readings:
+        """:meth:`step` through each part's own method, one call each (the reference).
+
+        The local stigmergy operations, the broadcast queue, the drive, the
+        physics, the radio's links and exchange, then the sensors: what
+        :meth:`step` does in fewer compiled calls, bit for bit (tested).
         """
         cfg = self.config
         self.replicas.put(action.put, action.put_value)

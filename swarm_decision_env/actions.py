@@ -44,6 +44,7 @@ from numba import njit
 from swarm_decision_env.constants import OPINION_A, OPINION_B, OPINION_UNDECIDED  # noqa: F401 - re-exported
 
 ACTION_KEYS = ("move", "broadcast", "belief", "put", "put_value", "get", "opinion")
+_ACTION_KEY_SET = frozenset(ACTION_KEYS)
 _NUMERIC_KINDS = "biuf"  # NumPy dtype kinds: bool, signed, unsigned, float
 # (field, shape after the robot axis ("K": one per stigmergy key), dtype read in)
 _FIELDS: tuple[tuple[str, Any, Any], ...] = (
@@ -250,7 +251,10 @@ class SwarmAction:
             missing = next(a for a in agents if a not in actions)
             raise KeyError(f"no action for {missing}: step() needs an action for every live robot")
         per_robot = [actions[a] for a in agents]
+        key_set = _ACTION_KEY_SET
         for agent, act in zip(agents, per_robot, strict=True):
+            if type(act) is dict and act.keys() == key_set:
+                continue  # the common case, checked in C; anything else is looked at below
             if not isinstance(act, Mapping):
                 raise TypeError(
                     f"action of {agent} must be a dict with keys {list(ACTION_KEYS)}, got "

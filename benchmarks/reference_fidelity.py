@@ -99,7 +99,8 @@ def quartiles(values: list[float]) -> tuple[float, float, float]:
 
 
 def run_table(
-    name: str, seeds: int, workers: int, rows: list[dict] | None = None, substeps: int = 10
+    name: str, seeds: int, workers: int, rows: list[dict] | None = None, substeps: int = 10,
+    beacon_relay: bool = False,
 ) -> list[dict]:
     """Run every cell of table ``name``; return one verdict dict per cell."""
     path, quirks = TABLES[name]
@@ -108,7 +109,7 @@ def run_table(
         EpisodeSpec(
             c.strategy, seed,
             {"n_robots": c.n_robots, "comm_range": c.comm_range, "quirks": quirks,
-             "physics_substeps": substeps},
+             "physics_substeps": substeps, **({"beacon_relay": True} if beacon_relay else {})},
         )  # fmt: skip
         for c in cells
         for seed in range(seeds)
@@ -226,6 +227,9 @@ def main() -> None:
     parser.add_argument("--csv", default=None, help="also write one row per episode here")
     parser.add_argument("--ablate", action="store_true", help="measure each quirk's effect")
     parser.add_argument("--substeps", type=int, default=10, help="physics substeps per tick")
+    parser.add_argument(
+        "--beacon-relay", action="store_true", help="beacons relay the stigmergy (beacon_relay)"
+    )
     args = parser.parse_args()
     start = time.perf_counter()
     if args.ablate:
@@ -234,7 +238,10 @@ def main() -> None:
         return
     rows: list[dict] = []
     for name in TABLES if args.table == "both" else [args.table]:
-        print_table(name, run_table(name, args.seeds, args.workers, rows, args.substeps))
+        verdicts = run_table(
+            name, args.seeds, args.workers, rows, args.substeps, args.beacon_relay
+        )
+        print_table(name, verdicts)
     if args.csv:
         with open(args.csv, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]))

@@ -102,6 +102,13 @@ class EnvConfig:
             largest message (68 B) so that every message can be sent.
         packet_loss: Probability that one packet from a sender to one receiver is
             lost, in [0, 1).
+        beacon_relay: The beacons relay the stigmergy as the study's beacons do
+            (Khepera robots running the same script): 10 more stigmergy nodes
+            at the beacon positions, sending at the beacon range one stigmergy
+            message a tick in the room their zone broadcast leaves (none on
+            every tenth tick, Buzz's swarm list), their own conflicts left out
+            of the metrics. Off by default: an experiment on the reference
+            cells (docs/physics_fidelity.md).
         max_cycles: Episode length limit in ticks (10 ticks per second), in
             [1, 2**31 - 1].
         physics_substeps: Chipmunk substeps per tick, in [1, 100]. The default 10
@@ -171,6 +178,7 @@ class EnvConfig:
     placement_std: float = 0.5
     packet_bytes: int = 75
     packet_loss: float = 0.0
+    beacon_relay: bool = False
     max_cycles: int = 60_000
     physics_substeps: int = 10
     physics: str = "pymunk"
@@ -251,6 +259,7 @@ class EnvConfig:
         ):
             check_float(name, getattr(self, name), -math.inf)
         check_bool("privileged_observations", self.privileged_observations)
+        check_bool("beacon_relay", self.beacon_relay)
         if self.render_mode is not None:
             check_choice("render_mode", self.render_mode, RENDER_MODES)
         check_bool("render_radio_links", self.render_radio_links)

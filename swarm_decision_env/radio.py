@@ -31,6 +31,29 @@ from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY, Replicas
 BROADCAST_BYTES = 68
 STIGMERGY_BYTES = 31
 MAX_MESSAGE_BYTES = max(BROADCAST_BYTES, STIGMERGY_BYTES)
+# A relaying beacon (``beacon_relay``): its zone broadcast {id, zone} on topic
+# "zones" is 36 B, 40 with the packet's robot id and its length prefix; Buzz
+# queues the swarm list (5 B, 7 with its length) every SWARM_LIST_PERIOD steps,
+# served before the stigmergy; a stigmergy message costs its 31 B and a 2-byte
+# length in the exact count.
+ZONE_BROADCAST_BYTES = 40
+SWARM_LIST_BYTES = 7
+SWARM_LIST_PERIOD = 10
+LENGTH_PREFIX_BYTES = 2
+
+
+def beacon_budget(tick: int, packet_bytes: int) -> int:
+    """Bytes of stigmergy a relaying beacon can send on ``tick`` (in 31-byte messages).
+
+    The room left by its zone broadcast (and, on every tenth tick from the
+    first, its swarm list), in whole stigmergy messages with their length
+    prefix: one message a tick in the study's 75-byte packets, none on the
+    swarm list's ticks.
+    """
+    room = packet_bytes - ZONE_BROADCAST_BYTES
+    if tick % SWARM_LIST_PERIOD == 0:
+        room -= SWARM_LIST_BYTES
+    return max(room, 0) // (STIGMERGY_BYTES + LENGTH_PREFIX_BYTES) * STIGMERGY_BYTES
 
 
 
@@ -50,14 +73,14 @@ class Outbox:
 
 @njit(cache=True)
 def _fill_packets(
-    budget: int, bc_pending: np.ndarray, bc_tag: np.ndarray, bc_value: np.ndarray,
+    budgets: np.ndarray, bc_pending: np.ndarray, bc_tag: np.ndarray, bc_value: np.ndarray,
     q_type: np.ndarray, q_value: np.ndarray, q_ts: np.ndarray, q_writer: np.ndarray,
     o_tag: np.ndarray, o_value: np.ndarray, o_type: np.ndarray, o_svalue: np.ndarray,
     o_ts: np.ndarray, o_writer: np.ndarray, o_bytes: np.ndarray,
 ) -> None:  # fmt: skip
     n, keys = q_type.shape
     for i in range(n):
-        left = budget
+        left = budgets[i]
         full = False
         o_tag[i] = TAG_NONE
         if bc_pending[i]:
@@ -83,7 +106,7 @@ def _fill_packets(
                 o_writer[i, k] = q_writer[i, k]
                 q_type[i, k] = MSG_NONE
                 left -= STIGMERGY_BYTES
-        o_bytes[i] = budget - left
+        o_bytes[i] = budgets[i] - left
 
 
 @njit(cache=True)
@@ -134,6 +157,7 @@ class Radio:
         """Start with empty broadcast slots."""
         self.packet_bytes = packet_bytes
         self.packet_loss = packet_loss
+        self.budgets = np.full(n, packet_bytes, np.int64)  # bytes each node may send a tick
         self.bc_pending = np.zeros(n, np.bool_)
         self.bc_tag = np.zeros(n, np.int8)
         self.bc_value = np.zeros(n, np.float64)
@@ -197,7 +221,7 @@ class Radio:
         o = self.outbox
         q = replicas
         _fill_packets(
-            self.packet_bytes, self.bc_pending, self.bc_tag, self.bc_value,
+            self.budgets, self.bc_pending, self.bc_tag, self.bc_value,
             q.q_type, q.q_value, q.q_ts, q.q_writer,
             o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer, o.bytes,
         )  # fmt: skip

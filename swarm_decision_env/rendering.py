@@ -119,9 +119,10 @@ class Renderer:
         pos = world.positions
         if self.config.render_radio_links:
             indptr, indices = world.radio.links
+            nodes = world.node_positions()  # relaying beacons' links too
             src = np.repeat(np.arange(len(indptr) - 1), np.diff(indptr))
             keep = src < indices
-            self._segments(img, pos[src[keep]], pos[indices[keep]], _LINK)
+            self._segments(img, nodes[src[keep]], nodes[indices[keep]], _LINK)
         self._disc(img, world.arena.light, 0.08, _LIGHT)
         for beacon, zone in zip(world.arena.beacons, world.arena.beacon_zone, strict=True):
             self._disc(img, beacon, 0.05, _BEACON[zone])

@@ -23,6 +23,7 @@ carries a strictly newer entry (a local put always does).
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from typing import Any
 
@@ -82,6 +83,11 @@ CONFLICT_HANDLERS: dict[str, Callable[..., bool]] = {
 }
 
 
+_ROW_ARRAYS = (
+    "known", "value", "ts", "writer", "conflicts", "q_type", "q_value", "q_ts", "q_writer",
+)  # fmt: skip
+
+
 class Replicas:
     """Every robot's replica of the table, its Lamport clocks, out-queue and conflict handler.
 
@@ -110,6 +116,17 @@ class Replicas:
         self.q_value = np.zeros((n, keys), np.float64)
         self.q_ts = np.zeros((n, keys), np.int64)
         self.q_writer = np.full((n, keys), -1, np.int64)
+
+    def head(self, n: int) -> Replicas:
+        """The first ``n`` replicas as a view: the same memory, rows 0 .. n - 1.
+
+        With relaying beacons the world keeps one table for robots and
+        beacons; the robots' view is what observations and metrics read.
+        """
+        view = copy.copy(self)
+        for name in _ROW_ARRAYS:
+            setattr(view, name, getattr(self, name)[:n])
+        return view
 
     def put(self, mask: np.ndarray, values: np.ndarray) -> None:
         """Apply the local puts of one tick and queue their PUT messages.

@@ -57,26 +57,53 @@ def begin_world_tick(
 
 @njit(cache=True)
 def links_and_packets(
-    pos: np.ndarray, comm_range: float, half: float, budget: int, bc_pending: np.ndarray,
+    pos: np.ndarray, ranges: np.ndarray, reach: float, half: float, budgets: np.ndarray,
+    bc_pending: np.ndarray,
     bc_tag: np.ndarray, bc_value: np.ndarray, q_type: np.ndarray, q_value: np.ndarray,
     q_ts: np.ndarray, q_writer: np.ndarray, o_tag: np.ndarray, o_value: np.ndarray,
     o_type: np.ndarray, o_svalue: np.ndarray, o_ts: np.ndarray, o_writer: np.ndarray,
     o_bytes: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """The radio links after the move, and every robot's packet of the tick.
+    """The radio links after the move, and every node's packet of the tick.
 
-    :func:`~swarm_decision_env.neighbors.neighbour_lists` at the radio range
-    and the radio's packet filling (the out-queues and the outbox change in place).
+    :func:`~swarm_decision_env.neighbors.neighbour_lists` within ``reach``,
+    the largest of the nodes' ``ranges``; where the ranges differ (relaying
+    beacons), a receiver keeps a sender only within the sender's own range.
+    Then the radio's packet filling, each node within its byte ``budgets``
+    (the out-queues and the outbox change in place).
 
     Returns:
-        CSR ``indptr`` (N + 1,) and ``indices`` of who hears whom (row: receiver).
+        CSR ``indptr`` (nodes + 1,) and ``indices`` of who hears whom (row: receiver).
     """
-    indptr, indices = neighbour_lists(pos, comm_range, half)
+    indptr, indices = neighbour_lists(pos, reach, half)
+    if ranges.min() < reach:
+        indptr, indices = _within_sender_range(pos, ranges, indptr, indices)
     _fill_packets(
-        budget, bc_pending, bc_tag, bc_value, q_type, q_value, q_ts, q_writer,
+        budgets, bc_pending, bc_tag, bc_value, q_type, q_value, q_ts, q_writer,
         o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
     )  # fmt: skip
     return indptr, indices
+
+
+@njit(cache=True)
+def _within_sender_range(
+    pos: np.ndarray, ranges: np.ndarray, indptr: np.ndarray, indices: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    # Keep (receiver r, sender s) where |r - s| <= ranges[s]; rows stay sorted.
+    n = indptr.shape[0] - 1
+    out_ptr = np.zeros(n + 1, np.int64)
+    out = np.empty(indices.shape[0], np.int64)
+    m = 0
+    for r in range(n):
+        for q in range(indptr[r], indptr[r + 1]):
+            s = indices[q]
+            dx = pos[s, 0] - pos[r, 0]
+            dy = pos[s, 1] - pos[r, 1]
+            if dx * dx + dy * dy <= ranges[s] * ranges[s]:
+                out[m] = s
+                m += 1
+        out_ptr[r + 1] = m
+    return out_ptr, out[:m].copy()
 
 
 @njit(cache=True)

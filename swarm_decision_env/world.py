@@ -21,7 +21,7 @@ from swarm_decision_env.neighbors import neighbour_lists
 from swarm_decision_env.physics import SwarmPhysics
 from swarm_decision_env.physics_fast import FastSwarmPhysics
 from swarm_decision_env.placement import place_robots
-from swarm_decision_env.radio import Radio
+from swarm_decision_env.radio import Radio, beacon_budget
 from swarm_decision_env.sensors import SENSING_REACH, occluder_reach, sense_kernel
 from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, KEEP_LOCAL_SUFFIX, Replicas
 from swarm_decision_env.tick_kernels import begin_world_tick, hear_and_sense, links_and_packets
@@ -107,8 +107,17 @@ class World:
             if "keep_local_on_equal" in quirks:
                 handler += KEEP_LOCAL_SUFFIX
             handler = CONFLICT_HANDLERS[handler]
-        self.replicas = Replicas(n, config.stigmergy_keys, handler)
-        self.radio = Radio(n, config.stigmergy_keys, config.packet_bytes, config.packet_loss)
+        # Radio nodes: the robots, then (beacon_relay) the beacons, which relay
+        # the stigmergy at their own range in the room their zone broadcast leaves.
+        self.relays = self.arena.beacons.shape[0] if config.beacon_relay else 0
+        nodes = n + self.relays
+        self.stigmergy = Replicas(nodes, config.stigmergy_keys, handler)
+        self.replicas = self.stigmergy.head(n) if self.relays else self.stigmergy
+        self.radio = Radio(nodes, config.stigmergy_keys, config.packet_bytes, config.packet_loss)
+        self._ranges = np.full(nodes, float(config.comm_range))
+        self._ranges[n:] = self.arena.beacon_range
+        self._reach = float(self._ranges.max())
+        self.ticks = 0
         self.turning = np.zeros(n, np.int8)
         self.silent: np.ndarray | None = None  # robots whose radio sends nothing (a task sets it)
         self.deaf: np.ndarray | None = None  # robots whose radio hears nothing
@@ -141,6 +150,27 @@ class World:
         """Ground-truth robot headings in radians, shape (N,)."""
         return self.physics.headings
 
+    def node_positions(self) -> np.ndarray:
+        """Positions of the radio nodes: the robots, then the relaying beacons (if any)."""
+        pos = self.physics.positions
+        return np.concatenate([pos, self.arena.beacons]) if self.relays else pos
+
+    def _radio_masks(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The task's silent and deaf robots as masks over the radio nodes."""
+        if not self.relays:
+            return self.silent, self.deaf
+        pad = np.zeros(self.relays, np.bool_)
+        return tuple(  # type: ignore[return-value]
+            None if m is None else np.concatenate([m, pad]) for m in (self.silent, self.deaf)
+        )
+
+    def _tick_budgets(self) -> None:
+        """Set the beacons' byte budget for this tick (robots keep the packet size)."""
+        if self.relays:
+            self.radio.budgets[self.config.n_robots :] = beacon_budget(
+                self.ticks, self.config.packet_bytes
+            )
+
     def zones(self) -> np.ndarray:
         """Ground-truth zone of each robot (0 nest, 1 A, 2 B), a copy."""
         return self.readings.zone.copy()
@@ -157,7 +187,7 @@ class World:
         # The calls of step_by_parts, grouped into four compiled calls
         # (swarm_decision_env.tick_kernels): the same kernels in the same order.
         cfg = self.config
-        q, radio, o = self.replicas, self.radio, self.radio.outbox
+        q, radio, o = self.stigmergy, self.radio, self.radio.outbox
         forward, turn = begin_world_tick(
             action.put, action.put_value, action.get, action.broadcast, action.belief,
             action.move, q.known, q.value, q.ts, q.writer, q.q_type, q.q_value, q.q_ts,
@@ -168,22 +198,26 @@ class World:
         physics.step(forward, turn)
         pos, heading = physics.positions, physics.headings
         arena, floor = self.arena, self.floor
+        self._tick_budgets()
         indptr, indices = links_and_packets(
-            pos, cfg.comm_range, arena.half, radio.packet_bytes, radio.bc_pending, radio.bc_tag,
-            radio.bc_value, q.q_type, q.q_value, q.q_ts, q.q_writer, o.bc_tag, o.bc_value,
-            o.st_type, o.st_value, o.st_ts, o.st_writer, o.bytes,
+            self.node_positions(), self._ranges, self._reach, arena.half, radio.budgets,
+            radio.bc_pending, radio.bc_tag, radio.bc_value, q.q_type, q.q_value, q.q_ts,
+            q.q_writer, o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer,
+            o.bytes,
         )  # fmt: skip
-        lost = radio.losses(indptr, indices, self.rng, self.silent, self.deaf)
+        lost = radio.losses(indptr, indices, self.rng, *self._radio_masks())
         q.deliver(indptr, indices, lost, o.st_type, o.st_value, o.st_ts, o.st_writer)
         tiles = floor.tiles
+        robot_rows = indptr[: cfg.n_robots + 1]  # beacons hear no belief broadcasts
         proximity, contact, light, ground, beacon, zone, avoiding = hear_and_sense(
-            indptr, indices, lost, o.bc_tag, o.bc_value, radio.heard, pos, heading,
+            robot_rows, indices, lost, o.bc_tag, o.bc_value, radio.heard, pos, heading,
             arena.wall_face, self._inside_miss, self._sensing_reach, arena.half, arena.light,
             self._light_quirk, floor.uniform_draws(4 * pos.shape[0], self.rng), floor.rho,
             self._no_tiles if tiles is None else tiles, arena.zone_edge, cfg.tile_size,
             arena.beacons, arena.beacon_zone, arena.beacon_range,
         )  # fmt: skip
         self.readings = Readings(proximity, light, ground, beacon, contact, avoiding, zone)
+        self.ticks += 1
         return self.readings
 
     def step_by_parts(self, action: SwarmAction) -> Readings:
@@ -194,14 +228,25 @@ class World:
         :meth:`step` does in fewer compiled calls, bit for bit (tested).
         """
         cfg = self.config
-        self.replicas.put(action.put, action.put_value)
-        self.replicas.get(action.get)
+        self.stigmergy.put(_rows(action.put, self.relays), _rows(action.put_value, self.relays))
+        self.stigmergy.get(_rows(action.get, self.relays))
         self.radio.queue_broadcasts(action.broadcast, action.belief)
         forward, turn = drive_command(action.move, self.turning, cfg.max_speed, WHEEL_DISTANCE)
         self.physics.step(forward, turn)
-        indptr, indices = neighbour_lists(self.physics.positions, cfg.comm_range, self.arena.half)
-        self.radio.exchange(indptr, indices, self.replicas, self.rng, self.silent, self.deaf)
+        self._tick_budgets()
+        nodes = self.node_positions()
+        indptr, indices = neighbour_lists(nodes, self._reach, self.arena.half)
+        if self.relays:  # a receiver hears a sender within the sender's range
+            src = indices
+            dst = np.repeat(np.arange(nodes.shape[0]), np.diff(indptr))
+            d = nodes[src] - nodes[dst]
+            keep = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] <= self._ranges[src] * self._ranges[src]
+            indices = indices[keep]
+            counts = np.bincount(dst[keep], minlength=nodes.shape[0])
+            indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        self.radio.exchange(indptr, indices, self.stigmergy, self.rng, *self._radio_masks())
         self.readings = self.sense()
+        self.ticks += 1
         return self.readings
 
     def sense(self) -> Readings:
@@ -225,3 +270,10 @@ class World:
             avoiding=avoiding_rows(proximity),
             zone=zone,
         )
+
+
+def _rows(mask: np.ndarray, extra: int) -> np.ndarray:
+    """``mask`` with ``extra`` rows of zeros below (the relaying beacons make no operation)."""
+    if not extra:
+        return mask
+    return np.concatenate([mask, np.zeros((extra, *mask.shape[1:]), mask.dtype)])

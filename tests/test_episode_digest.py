@@ -78,17 +78,17 @@ def _policy_digest(policy: str, seed: int, kwargs: dict[str, Any]) -> str:
 def _as_before(result: dict[str, Any]) -> dict[str, Any]:
     """The result as the digests knew it: without the wall time, and without what came later.
 
-    Keys added since the digests were taken (the scenario keywords at their
-    defaults, a ``scenario`` of None) are left out, so the digest certifies
-    that every value that existed then is unchanged.
+    Keys added since the digests were taken (the scenario keywords and
+    ``beacon_relay`` at their defaults, a ``scenario`` of None) are left out,
+    so the digest certifies that every value that existed then is unchanged.
     """
     out = {k: v for k, v in result.items() if k != "wall_time_s"}
     if out.get("scenario", 0) is None:
         del out["scenario"]
+    later = {**SCENARIO_DEFAULTS, "beacon_relay": False}
     out["env_kwargs"] = {
-        k: v for k, v in out["env_kwargs"].items()
-        if not (k in SCENARIO_DEFAULTS and v == SCENARIO_DEFAULTS[k])
-    }  # fmt: skip
+        k: v for k, v in out["env_kwargs"].items() if not (k in later and v == later[k])
+    }
     return out
 
 

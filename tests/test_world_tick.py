@@ -56,3 +56,53 @@ def test_fused_tick_equals_the_parts(kwargs: dict[str, Any]) -> None:
             np.testing.assert_array_equal(
                 getattr(a, field), getattr(b, field), err_msg=f"{field} at tick {tick}"
             )
+
+
+def test_fused_tick_equals_the_parts_with_relaying_beacons() -> None:
+    kwargs = {"n_robots": 20, "physics": "fast", "comm_range": 0.4, "beacon_relay": True}
+    fused = _rollout(kwargs, by_parts=False, ticks=200)
+    parts = _rollout(kwargs, by_parts=True, ticks=200)
+    for tick, (a, b) in enumerate(zip(fused, parts, strict=True)):
+        for field in FIELDS:
+            np.testing.assert_array_equal(
+                getattr(a, field), getattr(b, field), err_msg=f"{field} at tick {tick}"
+            )
+
+
+def _far_apart_in_zone_a(relay: bool, ticks: int) -> tuple[SwarmDecisionEnv, np.ndarray]:
+    """Two robots at the two ends of zone A, out of each other's 0.4 m range; robot 0 puts."""
+    env = SwarmDecisionEnv(n_robots=2, physics="fast", comm_range=0.4, beacon_relay=relay)
+    positions = np.array([[-1.8, 1.85], [1.8, 1.85]])
+    env.reset_batch(seed=0, options={"positions": positions, "headings": np.zeros(2)})
+    keys = env.config.stigmergy_keys
+    still = {"move": np.zeros((2, 2)), "broadcast": np.zeros(2), "belief": np.zeros(2),
+             "put_value": np.full((2, keys), 0.7), "get": np.zeros((2, keys)),
+             "opinion": np.zeros(2)}  # fmt: skip
+    put = np.zeros((2, keys))
+    put[0, 0] = 1.0
+    env.step_batch(SwarmAction(put=put, **still))
+    for _ in range(ticks):
+        step = env.step_batch(SwarmAction(put=np.zeros((2, keys)), **still))
+    assert env.world is not None
+    return env, step.observations
+
+
+def test_relaying_beacons_carry_a_put_along_the_zone() -> None:
+    env, obs = _far_apart_in_zone_a(relay=True, ticks=30)
+    layout = env.layout
+    assert layout.field(obs, "stig_known")[1, 0] == 1.0  # through the five zone A beacons
+    assert layout.field(obs, "stig_value")[1, 0] == pytest.approx(0.7)
+    assert env.world is not None and env.world.stigmergy.known[2:7, 0].all()
+    assert not env.world.stigmergy.known[7:, 0].any()  # zone B's beacons are 4.4 m away
+    assert env.world.replicas.conflicts.shape == (2,)  # metrics count robots only
+    _, alone = _far_apart_in_zone_a(relay=False, ticks=30)
+    assert layout.field(alone, "stig_known")[1, 0] == 0.0
+
+
+def test_a_beacon_relays_one_message_a_tick_and_none_with_the_swarm_list() -> None:
+    from swarm_decision_env.radio import STIGMERGY_BYTES, beacon_budget
+
+    assert beacon_budget(0, 75) == 0  # the swarm list's tick: 75 - 40 - 7 < 33
+    assert beacon_budget(1, 75) == STIGMERGY_BYTES  # 75 - 40 = 35: one message
+    assert beacon_budget(13, 150) == 3 * STIGMERGY_BYTES
+    assert beacon_budget(10, 40) == 0

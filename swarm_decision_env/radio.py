@@ -36,7 +36,7 @@ MAX_MESSAGE_BYTES = max(BROADCAST_BYTES, STIGMERGY_BYTES)
 # queues the swarm list (5 B, 7 with its length) every SWARM_LIST_PERIOD steps,
 # served before the stigmergy; a stigmergy message costs its 31 B and a 2-byte
 # length in the exact count.
-ZONE_BROADCAST_BYTES = 40
+BEACON_BROADCAST_BYTES = 40
 SWARM_LIST_BYTES = 7
 SWARM_LIST_PERIOD = 10
 LENGTH_PREFIX_BYTES = 2
@@ -50,7 +50,7 @@ def beacon_budget(tick: int, packet_bytes: int) -> int:
     prefix: one message a tick in the study's 75-byte packets, none on the
     swarm list's ticks.
     """
-    room = packet_bytes - ZONE_BROADCAST_BYTES
+    room = packet_bytes - BEACON_BROADCAST_BYTES
     if tick % SWARM_LIST_PERIOD == 0:
         room -= SWARM_LIST_BYTES
     return max(room, 0) // (STIGMERGY_BYTES + LENGTH_PREFIX_BYTES) * STIGMERGY_BYTES

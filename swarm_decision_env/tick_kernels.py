@@ -77,7 +77,7 @@ def links_and_packets(
     """
     indptr, indices = neighbour_lists(pos, reach, half)
     if ranges.min() < reach:
-        indptr, indices = _within_sender_range(pos, ranges, indptr, indices)
+        indptr, indices = within_sender_range(pos, ranges, indptr, indices)
     _fill_packets(
         budgets, bc_pending, bc_tag, bc_value, q_type, q_value, q_ts, q_writer,
         o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
@@ -86,10 +86,17 @@ def links_and_packets(
 
 
 @njit(cache=True)
-def _within_sender_range(
+def within_sender_range(
     pos: np.ndarray, ranges: np.ndarray, indptr: np.ndarray, indices: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    # Keep (receiver r, sender s) where |r - s| <= ranges[s]; rows stay sorted.
+    """Keep the links (receiver r, sender s) with |r - s| <= ``ranges[s]``; rows stay sorted.
+
+    Args:
+        pos: Node positions, shape (nodes, 2).
+        ranges: Each node's radio range.
+        indptr: CSR row pointers of the candidate links (row: receiver).
+        indices: CSR sender ids.
+    """
     n = indptr.shape[0] - 1
     out_ptr = np.zeros(n + 1, np.int64)
     out = np.empty(indices.shape[0], np.int64)

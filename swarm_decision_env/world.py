@@ -24,7 +24,12 @@ from swarm_decision_env.placement import place_robots
 from swarm_decision_env.radio import Radio, beacon_budget
 from swarm_decision_env.sensors import SENSING_REACH, occluder_reach, sense_kernel
 from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, KEEP_LOCAL_SUFFIX, Replicas
-from swarm_decision_env.tick_kernels import begin_world_tick, hear_and_sense, links_and_packets
+from swarm_decision_env.tick_kernels import (
+    begin_world_tick,
+    hear_and_sense,
+    links_and_packets,
+    within_sender_range,
+)
 
 
 def make_physics(
@@ -228,8 +233,8 @@ class World:
         :meth:`step` does in fewer compiled calls, bit for bit (tested).
         """
         cfg = self.config
-        self.stigmergy.put(_rows(action.put, self.relays), _rows(action.put_value, self.relays))
-        self.stigmergy.get(_rows(action.get, self.relays))
+        self.stigmergy.put(action.put, action.put_value)  # the robots' rows; beacons never put
+        self.stigmergy.get(action.get)
         self.radio.queue_broadcasts(action.broadcast, action.belief)
         forward, turn = drive_command(action.move, self.turning, cfg.max_speed, WHEEL_DISTANCE)
         self.physics.step(forward, turn)
@@ -237,13 +242,7 @@ class World:
         nodes = self.node_positions()
         indptr, indices = neighbour_lists(nodes, self._reach, self.arena.half)
         if self.relays:  # a receiver hears a sender within the sender's range
-            src = indices
-            dst = np.repeat(np.arange(nodes.shape[0]), np.diff(indptr))
-            d = nodes[src] - nodes[dst]
-            keep = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] <= self._ranges[src] * self._ranges[src]
-            indices = indices[keep]
-            counts = np.bincount(dst[keep], minlength=nodes.shape[0])
-            indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+            indptr, indices = within_sender_range(nodes, self._ranges, indptr, indices)
         self.radio.exchange(indptr, indices, self.stigmergy, self.rng, *self._radio_masks())
         self.readings = self.sense()
         self.ticks += 1
@@ -271,9 +270,3 @@ class World:
             zone=zone,
         )
 
-
-def _rows(mask: np.ndarray, extra: int) -> np.ndarray:
-    """``mask`` with ``extra`` rows of zeros below (the relaying beacons make no operation)."""
-    if not extra:
-        return mask
-    return np.concatenate([mask, np.zeros((extra, *mask.shape[1:]), mask.dtype)])

@@ -17,7 +17,9 @@ occlusion); with ``packet_loss`` > 0 each (sender, receiver) packet is lost
 independently. Receivers process packets in increasing sender id. A
 scenario can silence robots (their packets reach nobody and count no bytes)
 and deafen robots (they hear nothing): :meth:`Radio.exchange`'s ``silent``
-and ``deaf`` masks.
+and ``deaf`` masks. With ``beacon_relay`` the beacons are radio nodes too
+(the rows after the robots), each with the room its zone broadcast leaves
+(:func:`beacon_budget`) as its byte budget.
 """
 
 from __future__ import annotations
@@ -155,7 +157,6 @@ class Radio:
 
     def __init__(self, n: int, keys: int, packet_bytes: int, packet_loss: float) -> None:
         """Start with empty broadcast slots."""
-        self.packet_bytes = packet_bytes
         self.packet_loss = packet_loss
         self.budgets = np.full(n, packet_bytes, np.int64)  # bytes each node may send a tick
         self.bc_pending = np.zeros(n, np.bool_)

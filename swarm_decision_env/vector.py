@@ -83,7 +83,7 @@ def shared_specs(
     Args:
         sizes: Swarm size of each copy (M = their sum rows per robot array).
         obs_size: Length D of a robot's observation.
-        action: A validated action of any row count (gives each field's dtype and row shape).
+        action: A validated action of any row count (each field's dtype and row shape).
         info: One robot's-worth example of each :data:`ROBOT_INFO_KEYS` array (their dtypes).
     """
     m, k = int(sum(sizes)), len(sizes)
@@ -157,16 +157,14 @@ class EnvCopies:
             action = SwarmAction(*(shared[f"action_{key}"][a:b] for key in ACTION_KEYS))
             batch = env.step_validated(action)  # validated by the driver
             end: CopyEnd | None = None
-            if batch.episode is not None and self.next_step:
+            shown = batch  # what the step returns for this copy
+            if batch.episode is not None and self.next_step:  # it resets on the next step
                 self.ended[j] = True
                 end = CopyEnd(batch.episode)
-            elif batch.episode is not None:
+            elif batch.episode is not None:  # same step: the new episode's first batch
                 end = CopyEnd(batch.episode, batch.observations, _robot_info(batch))
-                first = env.reset_batch()
-                self._write(k, first, batch.rewards, batch.terminated, batch.truncated)
-                out.append(end)
-                continue
-            self._write(k, batch, batch.rewards, batch.terminated, batch.truncated)
+                shown = env.reset_batch()
+            self._write(k, shown, batch.rewards, batch.terminated, batch.truncated)
             out.append(end)
         return out
 
@@ -237,11 +235,10 @@ class SwarmVectorEnv(VectorEnv):
         self._robot_names = [
             f"robot_{i} of copy {k}" for k, n in enumerate(self.sizes) for i in range(n)
         ]
-        m = len(self._robot_names)
-        zero = {key: np.zeros(m) for key in ACTION_KEYS}
-        zero["move"] = np.zeros((m, 2))
-        zero["put"] = zero["put_value"] = zero["get"] = np.zeros((m, self.keys))
-        action = SwarmAction(**zero).validated(self._robot_names, self.keys)  # the fields' dtypes
+        zero = {key: np.zeros(1) for key in ACTION_KEYS}  # one row: the fields' dtypes, shapes
+        zero["move"] = np.zeros((1, 2))
+        zero["put"] = zero["put_value"] = zero["get"] = np.zeros((1, self.keys))
+        action = SwarmAction(**zero).validated(self._robot_names[:1], self.keys)
         obs_size = int(self.single_observation_space.shape[0])
         self._shared = SharedArrays.create(shared_specs(self.sizes, obs_size, action, example))
         try:

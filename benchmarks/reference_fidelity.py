@@ -100,7 +100,7 @@ def quartiles(values: list[float]) -> tuple[float, float, float]:
 
 def run_table(
     name: str, seeds: int, workers: int, rows: list[dict] | None = None, substeps: int = 10,
-    beacon_relay: bool = False,
+    beacon_relay: bool = True,
 ) -> list[dict]:
     """Run every cell of table ``name``; return one verdict dict per cell."""
     path, quirks = TABLES[name]
@@ -109,7 +109,7 @@ def run_table(
         EpisodeSpec(
             c.strategy, seed,
             {"n_robots": c.n_robots, "comm_range": c.comm_range, "quirks": quirks,
-             "physics_substeps": substeps, **({"beacon_relay": True} if beacon_relay else {})},
+             "physics_substeps": substeps, "beacon_relay": beacon_relay},
         )  # fmt: skip
         for c in cells
         for seed in range(seeds)
@@ -228,7 +228,8 @@ def main() -> None:
     parser.add_argument("--ablate", action="store_true", help="measure each quirk's effect")
     parser.add_argument("--substeps", type=int, default=10, help="physics substeps per tick")
     parser.add_argument(
-        "--beacon-relay", action="store_true", help="beacons relay the stigmergy (beacon_relay)"
+        "--beacon-relay", action=argparse.BooleanOptionalAction, default=True,
+        help="the beacons relay the stigmergy (beacon_relay, the default; --no-beacon-relay: off)",
     )
     args = parser.parse_args()
     start = time.perf_counter()

@@ -107,8 +107,8 @@ class EnvConfig:
             at the beacon positions, sending at the beacon range one stigmergy
             message a tick in the room their zone broadcast leaves (none on
             every tenth tick, Buzz's swarm list), their own conflicts left out
-            of the metrics. Off by default: an experiment on the reference
-            cells (docs/physics_fidelity.md).
+            of the metrics. On by default (the study's stack does it); off,
+            the beacons only tell robots their zone (docs/physics_fidelity.md).
         max_cycles: Episode length limit in ticks (10 ticks per second), in
             [1, 2**31 - 1].
         physics_substeps: Chipmunk substeps per tick, in [1, 100]. The default 10
@@ -178,7 +178,7 @@ class EnvConfig:
     placement_std: float = 0.5
     packet_bytes: int = 75
     packet_loss: float = 0.0
-    beacon_relay: bool = False
+    beacon_relay: bool = True
     max_cycles: int = 60_000
     physics_substeps: int = 10
     physics: str = "pymunk"

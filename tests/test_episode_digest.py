@@ -2,9 +2,11 @@
 
 Each case runs a fixed episode and reduces every tick (observations, rewards,
 flags, infos, the episode summary) to one SHA-256 digest, compared with the
-digest stored in ``tests/data/episode_digests.json``. The digests were taken
-before the structure work (constants module, task layer, scenarios), so a
-refactor that changes any default result by one bit fails here. A deliberate
+digest stored in ``tests/data/episode_digests.json``. The first six were taken
+before the structure work (constants module, task layer, scenarios), in the
+world without relaying beacons, which they pin; two more were taken when the
+relay became the default. A refactor that changes any result by one bit
+fails here. A deliberate
 change of the dynamics regenerates them with
 ``python tests/test_episode_digest.py --write`` and says why in its commit.
 """
@@ -30,19 +32,35 @@ from test_env_determinism import _canon, random_actions  # noqa: E402
 
 DIGEST_FILE = Path(__file__).parent / "data" / "episode_digests.json"
 
+BEFORE_RELAY = {"beacon_relay": False}
+"""The world the first six digests were taken in: beacons that only tell robots their zone."""
+
 # name -> (policy or "random", seed, env keywords, tick limit for "random")
 CASES: dict[str, tuple[str, int, dict[str, Any]]] = {
-    "random_n20_dict_api": ("random", 3, {"n_robots": 20, "packet_loss": 0.1}),
-    "honey_bee_n12": ("honey_bee", 1, {"n_robots": 12, "comm_range": 0.8, "max_cycles": 1500}),
-    "stigmergy_n12": ("stigmergy", 2, {"n_robots": 12, "comm_range": 0.4, "max_cycles": 1500}),
+    "random_n20_dict_api": ("random", 3, {"n_robots": 20, "packet_loss": 0.1, **BEFORE_RELAY}),
+    "honey_bee_n12": (
+        "honey_bee", 1, {"n_robots": 12, "comm_range": 0.8, "max_cycles": 1500, **BEFORE_RELAY},
+    ),
+    "stigmergy_n12": (
+        "stigmergy", 2, {"n_robots": 12, "comm_range": 0.4, "max_cycles": 1500, **BEFORE_RELAY},
+    ),
     "division_of_labor_n24": (
-        "division_of_labor", 3, {"n_robots": 24, "comm_range": 1.2, "max_cycles": 1500},
+        "division_of_labor", 3,
+        {"n_robots": 24, "comm_range": 1.2, "max_cycles": 1500, **BEFORE_RELAY},
     ),
     "division_of_labor_study_profile": (
-        "division_of_labor", 4, {"n_robots": 12, "profile": "study", "max_cycles": 1500},
+        "division_of_labor", 4,
+        {"n_robots": 12, "profile": "study", "max_cycles": 1500, **BEFORE_RELAY},
     ),
     "stigmergy_fast_physics": (
-        "stigmergy", 5, {"n_robots": 20, "physics": "fast", "max_cycles": 1500},
+        "stigmergy", 5, {"n_robots": 20, "physics": "fast", "max_cycles": 1500, **BEFORE_RELAY},
+    ),
+    # Taken when the relaying beacons became the default:
+    "stigmergy_relaying_beacons": (
+        "stigmergy", 2, {"n_robots": 12, "comm_range": 0.4, "max_cycles": 1500},
+    ),
+    "division_of_labor_relaying_beacons": (
+        "division_of_labor", 3, {"n_robots": 24, "comm_range": 1.2, "max_cycles": 1500},
     ),
 }  # fmt: skip
 RANDOM_TICKS = 300
@@ -59,7 +77,9 @@ def _random_digest(seed: int, kwargs: dict[str, Any]) -> str:
     return h.hexdigest()
 
 
-def _policy_digest(policy: str, seed: int, kwargs: dict[str, Any]) -> str:
+def _policy_digest(
+    policy: str, seed: int, kwargs: dict[str, Any], ignore: tuple[str, ...] = ()
+) -> str:
     h = hashlib.sha256()
 
     def record(step: BatchStep) -> None:
@@ -71,7 +91,10 @@ def _policy_digest(policy: str, seed: int, kwargs: dict[str, Any]) -> str:
         )  # fmt: skip
 
     result = run_episode(policy, seed=seed, on_step=record, **kwargs)
-    _canon(_as_before(result.as_dict()), h)
+    summary = _as_before(result.as_dict())
+    for name in ignore:
+        del summary["env_kwargs"][name]
+    _canon(summary, h)
     return h.hexdigest()
 
 
@@ -111,6 +134,19 @@ def test_episode_is_bit_identical_to_the_stored_digest(name: str) -> None:
     assert episode_digest(name) == stored[name], (
         f"episode {name} differs from the digest stored before the structure work"
     )
+
+
+def test_honey_bee_runs_bit_for_bit_the_same_with_relaying_beacons() -> None:
+    """Honey Bee has no stigmergy: the relay changes nothing (without packet loss)."""
+    policy, seed, kwargs = CASES["honey_bee_n12"]
+    relaying = {**kwargs, "beacon_relay": True}
+    assert _policy_digest(policy, seed, relaying, ignore=("beacon_relay",)) == _stored()[
+        "honey_bee_n12"
+    ]
+
+
+def test_the_relay_changes_a_stigmergy_episode() -> None:
+    assert _stored()["stigmergy_relaying_beacons"] != _stored()["stigmergy_n12"]
 
 
 if __name__ == "__main__":

@@ -79,6 +79,15 @@ def test_config_hash_resolves_defaults_and_is_stable() -> None:
     )
 
 
+def test_config_hash_keeps_the_keys_of_the_world_before_the_relay() -> None:
+    # The key a `paper` sweep (fast physics) wrote before `beacon_relay` existed:
+    # the same episode with the relay off resumes under it, the default gets a new one.
+    env = {"n_robots": 20, "comm_range": 0.4, "max_cycles": 60_000, "physics": "fast"}
+    before = "c3d5aea06f2ca900faa2"
+    assert config_hash("stigmergy", {}, {**env, "beacon_relay": False}, 3) == before
+    assert config_hash("stigmergy", {}, env, 3) != before
+
+
 def test_config_hash_follows_the_content_of_a_model_file(tmp_path: Path) -> None:
     model = tmp_path / "model.zip"
     model.write_bytes(b"first model")

@@ -151,7 +151,8 @@ def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], 
     given for a float keyword (``comm_range = 1``) counts as that float. The
     scenario keywords (``SCENARIO_DEFAULTS``) count only where they differ
     from their defaults, so the keys of episodes without a scenario are the
-    keys they had before those keywords existed.
+    keys they had before those keywords existed; likewise ``beacon_relay``
+    counts only when on (the world before it had no relaying beacons).
 
     Args:
         policy: Registry name of the policy.
@@ -170,6 +171,8 @@ def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], 
     for name, default in SCENARIO_DEFAULTS.items():
         if full[name] == default:  # keys of sweeps from before the scenarios stay as they were
             del full[name]
+    if not full["beacon_relay"]:  # the world before the relay: its keys stay as they were
+        del full["beacon_relay"]
     record: dict[str, Any] = {
         "policy": policy, "params": _jsonable(params), "env": _jsonable(full), "seed": seed,
     }  # fmt: skip

@@ -6,8 +6,7 @@ digest stored in ``tests/data/episode_digests.json``. The first six were taken
 before the structure work (constants module, task layer, scenarios), in the
 world without relaying beacons, which they pin; two more were taken when the
 relay became the default. A refactor that changes any result by one bit
-fails here. A deliberate
-change of the dynamics regenerates them with
+fails here. A deliberate change of the dynamics regenerates them with
 ``python tests/test_episode_digest.py --write`` and says why in its commit.
 """
 

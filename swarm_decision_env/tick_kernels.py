@@ -10,7 +10,8 @@ kernels (so every result is bit for bit what the separate calls give):
 
 - :func:`begin_world_tick`: local puts and gets, the broadcast queue, the drive;
 - (the physics step, its own call: its buffers may grow mid-tick);
-- :func:`links_and_packets`: who is in radio range of whom, and each robot's packet;
+- :func:`links_and_packets`: who is in radio range of whom (:func:`radio_links`), and
+  each node's packet;
 - (packet loss and the scenario's silent and deaf robots, drawn in Python from
   the env's generator, in the order they always were);
 - the stigmergy messages delivered (``Replicas.deliver``: its kernel binds the
@@ -57,7 +58,7 @@ def begin_world_tick(
 
 @njit(cache=True)
 def links_and_packets(
-    pos: np.ndarray, ranges: np.ndarray, reach: float, half: float, budgets: np.ndarray,
+    pos: np.ndarray, ranges: np.ndarray, robots: int, half: float, budgets: np.ndarray,
     bc_pending: np.ndarray,
     bc_tag: np.ndarray, bc_value: np.ndarray, q_type: np.ndarray, q_value: np.ndarray,
     q_ts: np.ndarray, q_writer: np.ndarray, o_tag: np.ndarray, o_value: np.ndarray,
@@ -66,22 +67,92 @@ def links_and_packets(
 ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """The radio links after the move, and every node's packet of the tick.
 
-    :func:`~swarm_decision_env.neighbors.neighbour_lists` within ``reach``,
-    the largest of the nodes' ``ranges``; where the ranges differ (relaying
-    beacons), a receiver keeps a sender only within the sender's own range.
-    Then the radio's packet filling, each node within its byte ``budgets``
-    (the out-queues and the outbox change in place).
+    The links are :func:`radio_links` (the robots' neighbour lists, plus the
+    relaying beacons' links if there are nodes after the ``robots``). Then
+    the radio's packet filling, each node within its byte ``budgets`` (the
+    out-queues and the outbox change in place).
 
     Returns:
         CSR ``indptr`` (nodes + 1,) and ``indices`` of who hears whom (row: receiver).
     """
-    indptr, indices = neighbour_lists(pos, reach, half)
-    if ranges.min() < reach:
-        indptr, indices = within_sender_range(pos, ranges, indptr, indices)
+    indptr, indices = radio_links(pos, ranges, robots, half)
     _fill_packets(
         budgets, bc_pending, bc_tag, bc_value, q_type, q_value, q_ts, q_writer,
         o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
     )  # fmt: skip
+    return indptr, indices
+
+
+@njit(cache=True)
+def radio_links(
+    pos: np.ndarray, ranges: np.ndarray, robots: int, half: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Who hears whom: receiver r keeps sender s when |r - s| <= ``ranges[s]``.
+
+    The first ``robots`` nodes share one range, ``ranges[0]``: their links to
+    each other come from the cell grid at that radius
+    (:func:`~swarm_decision_env.neighbors.neighbour_lists`), so the grid's
+    cost follows the robots' range. The nodes after them (the few relaying
+    beacons, with a range of their own) are compared with every node. The
+    links are those of the neighbour lists at the largest range filtered by
+    :func:`within_sender_range`, rows sorted the same way, bit for bit.
+
+    Args:
+        pos: Node positions, shape (nodes, 2): the robots, then the relays.
+        ranges: Each node's radio range.
+        robots: How many nodes are robots.
+        half: Half side of the arena.
+
+    Returns:
+        CSR ``indptr`` (nodes + 1,) and ``indices`` (row: receiver).
+    """
+    nodes = pos.shape[0]
+    rp, ri = neighbour_lists(pos[:robots], ranges[0], half)
+    if nodes == robots:
+        return rp, ri
+    relays = nodes - robots
+    # hears[r, k]: robot r hears relay k; relay_hears[k, s]: relay k hears node s.
+    hears = np.zeros((robots, relays), np.bool_)
+    relay_hears = np.zeros((relays, nodes), np.bool_)
+    counts = np.zeros(nodes + 1, np.int64)
+    for r in range(nodes):
+        if r < robots:
+            c = rp[r + 1] - rp[r]
+            for k in range(relays):
+                s = robots + k
+                dx = pos[s, 0] - pos[r, 0]
+                dy = pos[s, 1] - pos[r, 1]
+                if dx * dx + dy * dy <= ranges[s] * ranges[s]:
+                    hears[r, k] = True
+                    c += 1
+        else:
+            c = 0
+            for s in range(nodes):
+                if s == r:
+                    continue
+                dx = pos[s, 0] - pos[r, 0]
+                dy = pos[s, 1] - pos[r, 1]
+                if dx * dx + dy * dy <= ranges[s] * ranges[s]:
+                    relay_hears[r - robots, s] = True
+                    c += 1
+        counts[r + 1] = c
+    indptr = np.cumsum(counts)
+    indices = np.empty(indptr[-1], np.int64)
+    for r in range(nodes):
+        m = indptr[r]
+        if r < robots:
+            for q in range(rp[r], rp[r + 1]):  # robot senders first: they have the lower ids
+                indices[m] = ri[q]
+                m += 1
+            for k in range(relays):
+                if hears[r, k]:
+                    indices[m] = robots + k
+                    m += 1
+        else:
+            for s in range(nodes):
+                if relay_hears[r - robots, s]:
+                    indices[m] = s
+                    m += 1
     return indptr, indices
 
 

@@ -205,7 +205,7 @@ class World:
         arena, floor = self.arena, self.floor
         self._tick_budgets()
         indptr, indices = links_and_packets(
-            self.node_positions(), self._ranges, self._reach, arena.half, radio.budgets,
+            self.node_positions(), self._ranges, cfg.n_robots, arena.half, radio.budgets,
             radio.bc_pending, radio.bc_tag, radio.bc_value, q.q_type, q.q_value, q.q_ts,
             q.q_writer, o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer,
             o.bytes,

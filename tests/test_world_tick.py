@@ -106,3 +106,27 @@ def test_a_beacon_relays_one_message_a_tick_and_none_with_the_swarm_list() -> No
     assert beacon_budget(1, 75) == STIGMERGY_BYTES  # 75 - 40 = 35: one message
     assert beacon_budget(13, 150) == 3 * STIGMERGY_BYTES
     assert beacon_budget(10, 40) == 0
+
+
+@pytest.mark.parametrize("comm_range", [0.0, 0.4, 1.2, 1.5])
+def test_radio_links_are_the_filtered_neighbour_lists(comm_range: float) -> None:
+    """The robots' grid at their own range plus the relays' links: the links at the
+    largest range filtered by the sender's range, row for row."""
+    from swarm_decision_env.neighbors import neighbour_lists
+    from swarm_decision_env.tick_kernels import radio_links, within_sender_range
+
+    beacons = np.array([[-1.8 + 0.9 * i, 2.2 * side] for side in (1, -1) for i in range(5)])
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 20, 150):
+        robots = rng.uniform(-1.9, 1.9, size=(n, 2))
+        robots[: n // 4] = robots[0]  # coincident robots
+        pos = np.concatenate([robots, beacons])
+        ranges = np.full(pos.shape[0], comm_range)
+        ranges[n:] = 1.2
+        indptr, indices = neighbour_lists(pos, ranges.max(), 2.0)
+        want = within_sender_range(pos, ranges, indptr, indices)
+        got = radio_links(pos, ranges, n, 2.0)
+        np.testing.assert_array_equal(got[0], want[0])
+        np.testing.assert_array_equal(got[1], want[1])
+        alone = radio_links(robots, ranges[:n], n, 2.0)  # no relays: the grid alone
+        np.testing.assert_array_equal(alone[1], neighbour_lists(robots, comm_range, 2.0)[1])

@@ -52,6 +52,7 @@ import numpy as np
 
 from swarm_decision_env import SwarmAction, swarm_decision_v0
 from swarm_decision_env.baselines import make
+from swarm_decision_env.cli_values import parse_sets
 from swarm_decision_env.env import SwarmDecisionEnv
 from swarm_decision_env.physics import SwarmPhysics
 from swarm_decision_env.world import make_physics
@@ -59,6 +60,8 @@ from swarm_decision_env.world import make_physics
 BACKENDS = ("pymunk", "fast")
 STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
 TABLES = ("backends", "api", "strategies")
+EXTRA_ENV: dict[str, Any] = {}
+"""Env keywords from ``--set`` (e.g. ``beacon_relay=false``), given to every env built here."""
 
 
 def arena_for(n: int) -> float:
@@ -77,6 +80,7 @@ def measure(n: int, ticks: int, substeps: int | None, physics: str) -> dict[str,
     }  # fmt: skip
     if substeps is not None:
         kwargs["physics_substeps"] = substeps
+    kwargs.update(EXTRA_ENV)
     env = swarm_decision_v0.parallel_env(**kwargs)
     env.reset(seed=0)
     space = env.action_space(env.possible_agents[0])
@@ -124,6 +128,7 @@ def _policy_env(
     }  # fmt: skip
     if substeps is not None:
         kwargs["physics_substeps"] = substeps
+    kwargs.update(EXTRA_ENV)
     env = SwarmDecisionEnv(**kwargs)
     policy = make(strategy)
     step = env.reset_batch(seed=0)
@@ -290,7 +295,13 @@ def main() -> None:
     parser.add_argument(
         "--substeps", type=int, default=None, help="physics substeps (default: env default)"
     )
+    parser.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE",
+        help="an env keyword for every env (TOML value, repeatable), e.g. beacon_relay=false",
+    )
     args = parser.parse_args()
+    EXTRA_ENV.update(parse_sets(args.set))
+    print(f"env keywords set: {EXTRA_ENV}" if EXTRA_ENV else "env keywords: the defaults")
     print(f"load average at start (1, 5, 15 min): {os.getloadavg()}")
     if "backends" in args.tables:
         backends_table(args.sizes, args.ticks, args.repeats, args.substeps)

@@ -62,6 +62,10 @@ STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")
 TABLES = ("backends", "api", "strategies")
 EXTRA_ENV: dict[str, Any] = {}
 """Env keywords from ``--set`` (e.g. ``beacon_relay=false``), given to every env built here."""
+TABLE_KEYWORDS = (
+    "n_robots", "arena_size", "physics", "physics_substeps", "max_cycles", "comm_range",
+)  # fmt: skip
+"""Env keywords the tables set themselves (and label their rows with): not for ``--set``."""
 
 
 def arena_for(n: int) -> float:
@@ -300,7 +304,13 @@ def main() -> None:
         help="an env keyword for every env (TOML value, repeatable), e.g. beacon_relay=false",
     )
     args = parser.parse_args()
-    EXTRA_ENV.update(parse_sets(args.set))
+    try:
+        EXTRA_ENV.update(parse_sets(args.set))
+    except ValueError as exc:
+        parser.error(str(exc))
+    fixed = sorted(set(EXTRA_ENV) & set(TABLE_KEYWORDS))
+    if fixed:
+        parser.error(f"--set cannot change {', '.join(fixed)}: the tables set and label them")
     print(f"env keywords set: {EXTRA_ENV}" if EXTRA_ENV else "env keywords: the defaults")
     print(f"load average at start (1, 5, 15 min): {os.getloadavg()}")
     if "backends" in args.tables:

@@ -14,6 +14,9 @@ import math
 import numpy as np
 from numba import njit
 
+CELL_MARGIN = 1.0 + 1e-9
+"""Cells are at least this factor wider than the query radius."""
+
 
 @njit(cache=True)
 def _bin(
@@ -23,7 +26,10 @@ def _bin(
     # Cells may be wider than the radius, never narrower; cap their number near
     # 4 N so that a tiny radius (comm_range=0) does not allocate and scan
     # millions of empty cells (4,000 x 4,000 at a 1 mm floor on the cell width).
-    ncell = max(1, min(int(2.0 * half / cell), 2 * int(math.sqrt(n)) + 2))
+    # The cells are kept a hair wider than the radius: at exactly the radius
+    # (2 half / cell a whole number, R = 0.4 m in the 4 m arena) rounding could
+    # put two points exactly R apart two cells apart, and the pair was missed.
+    ncell = max(1, min(int(2.0 * half / (cell * CELL_MARGIN)), 2 * int(math.sqrt(n)) + 2))
     size = 2.0 * half / ncell
     cx = np.empty(n, np.int64)
     cy = np.empty(n, np.int64)

@@ -100,8 +100,8 @@ def _policy_digest(
 def _as_before(result: dict[str, Any]) -> dict[str, Any]:
     """The result as the digests knew it: without the wall time, and without what came later.
 
-    Keys added since the digests were taken (the scenario keywords and
-    ``beacon_relay`` at their defaults, a ``scenario`` of None) are left out,
+    Keys added since the digests were taken (the scenario keywords at their
+    defaults, ``beacon_relay`` when off, a ``scenario`` of None) are left out,
     so the digest certifies that every value that existed then is unchanged.
     """
     out = {k: v for k, v in result.items() if k != "wall_time_s"}

@@ -130,3 +130,21 @@ def test_radio_links_are_the_filtered_neighbour_lists(comm_range: float) -> None
         np.testing.assert_array_equal(got[1], want[1])
         alone = radio_links(robots, ranges[:n], n, 2.0)  # no relays: the grid alone
         np.testing.assert_array_equal(alone[1], neighbour_lists(robots, comm_range, 2.0)[1])
+
+
+def test_points_exactly_the_radius_apart_are_neighbours() -> None:
+    """Two robots exactly R = 0.4 m apart, where 4 m / R cells are R wide: rounding
+    put them two cells apart and the pair was lost (with enough robots for 10 cells)."""
+    from swarm_decision_env.neighbors import neighbour_lists
+
+    rng = np.random.default_rng(3)
+    for radius, pair in ((0.4, [[0.3, -0.8], [0.3, -0.4]]), (0.8, [[-0.8, 0.3], [0.0, 0.3]])):
+        points = np.concatenate([pair, rng.uniform(-1.9, 1.9, size=(148, 2))])
+        d2 = ((points[:, None, :] - points[None, :, :]) ** 2).sum(-1)
+        assert d2[0, 1] == radius * radius
+        want = (d2 <= radius * radius) & ~np.eye(len(points), dtype=bool)
+        indptr, indices = neighbour_lists(points, radius, 2.0)
+        got = np.zeros_like(want)
+        for r in range(len(points)):
+            got[r, indices[indptr[r] : indptr[r + 1]]] = True
+        np.testing.assert_array_equal(got, want)

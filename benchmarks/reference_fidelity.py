@@ -13,9 +13,14 @@ conflicts per robot beside the reference's values, and marks each cell:
   reference's median (a cell whose reference median is 0 is not judged);
   Honey Bee has no stigmergy.
 
-    python benchmarks/reference_fidelity.py [--seeds 10] [--workers 2]
+    python benchmarks/reference_fidelity.py [--seeds 30] [--workers 2]
         [--table published|light-fixed|both] [--csv rows.csv] [--substeps 10]
     python benchmarks/reference_fidelity.py --ablate [--seeds 10]
+
+30 seeds per cell by default (10 for ``--ablate``): with 10, the sampling
+error of our median is about a tenth of the value on these cells, enough to
+move a median near an end of a range in or out (the tables print their
+counts on the first 10, 20, ... seeds beside the full ones).
 
 ``--substeps K`` runs our env with K physics substeps per tick (10, ARGoS's
 count, by default): the substep choice measured against the reference.
@@ -36,6 +41,7 @@ import time
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -114,25 +120,41 @@ def run_table(
         for c in cells
         for seed in range(seeds)
     ]
-    ours: dict[tuple[str, int, float], dict[str, list[float]]] = defaultdict(
+    # Per cell and metric, (seed, value): sorted by seed below, so that a
+    # verdict on the first k seeds means seeds 0 .. k - 1.
+    ours: dict[tuple[str, int, float], dict[str, list[tuple[int, float]]]] = defaultdict(
         lambda: {m: [] for m in METRICS}
     )
     for spec, res in run_many(specs, workers=workers, desc=name):
         key = (spec.policy, spec.env_kwargs["n_robots"], spec.env_kwargs["comm_range"])
         time_s = res.convergence_time_s if res.converged else math.inf
-        ours[key]["convergence_time_s"].append(time_s)
-        ours[key]["avoidance_time_per_robot_s"].append(res.collision_time_per_robot_s)
-        ours[key]["conflicts_per_robot"].append(res.conflicts_per_robot)
+        ours[key]["convergence_time_s"].append((spec.seed, time_s))
+        ours[key]["avoidance_time_per_robot_s"].append((spec.seed, res.collision_time_per_robot_s))
+        ours[key]["conflicts_per_robot"].append((spec.seed, res.conflicts_per_robot))
         if rows is not None:
             rows.append({"table": name, "policy": spec.policy, "seed": spec.seed,
                          **{k: v for k, v in spec.env_kwargs.items() if k != "quirks"},
                          "converged": res.converged, "time_s": res.convergence_time_s,
                          "avoid_s": res.collision_time_per_robot_s,
                          "conflicts": res.conflicts_per_robot})  # fmt: skip
+    by_seed = {
+        key: {m: [v for _, v in sorted(pairs)] for m, pairs in metrics.items()}
+        for key, metrics in ours.items()
+    }
+    return judge(cells, by_seed)
+
+
+def judge(
+    cells: list[Cell], ours: dict[tuple[str, int, float], dict[str, list[float]]],
+    first: int | None = None,
+) -> list[dict]:  # fmt: skip
+    """One verdict dict per cell, on our values by seed (only the ``first`` seeds if given)."""
     out = []
     for c in cells:
-        mine = ours[(c.strategy, c.n_robots, c.comm_range)]
-        verdict = {"cell": c, "ours": {m: quartiles(mine[m]) for m in METRICS}}
+        mine = {m: v[:first] for m, v in ours[(c.strategy, c.n_robots, c.comm_range)].items()}
+        verdict: dict[str, Any] = {
+            "cell": c, "ours": {m: quartiles(mine[m]) for m in METRICS}, "values": mine,
+        }  # fmt: skip
         verdict["time_in"] = time_in_range(verdict["ours"][METRICS[0]][1], c.values[METRICS[0]])
         verdict["avoid_in"] = time_in_range(verdict["ours"][METRICS[1]][1], c.values[METRICS[1]])
         verdict["conflicts_in"] = (
@@ -142,6 +164,32 @@ def run_table(
         )
         out.append(verdict)
     return out
+
+
+def counts(verdicts: list[dict]) -> str:
+    """``time in: a/n, avoidance in: b/n, conflicts in: c/m`` for a table's verdicts."""
+    n = len(verdicts)
+    times = sum(v["time_in"] for v in verdicts)
+    avoid = sum(v["avoid_in"] for v in verdicts)
+    conflicts = [v["conflicts_in"] for v in verdicts if v["conflicts_in"] is not None]
+    return (f"time in: {times}/{n}, avoidance in: {avoid}/{n}, "
+            f"conflicts in: {sum(conflicts)}/{len(conflicts)}")  # fmt: skip
+
+
+def seed_stability(verdicts: list[dict]) -> list[str]:
+    """The table's counts on the first 10, 20, ... seeds: how much our sampling moves them.
+
+    A reference cell has 3-8 seeds and our median comes from ``--seeds``
+    episodes; a median near an end of the widened range goes in and out with
+    the seeds drawn, so the counts are printed for each multiple of 10 seeds.
+    """
+    seeds = len(verdicts[0]["values"][METRICS[0]])
+    cells = [v["cell"] for v in verdicts]
+    ours = {
+        (c.strategy, c.n_robots, c.comm_range): v["values"]
+        for c, v in zip(cells, verdicts, strict=True)
+    }
+    return [f"seeds 0-{k - 1}: {counts(judge(cells, ours, k))}" for k in range(10, seeds, 10)]
 
 
 def _fmt_ours(q: tuple[float, float, float]) -> str:
@@ -159,7 +207,7 @@ def _mark(flag: bool | None) -> str:
 
 
 def print_table(name: str, verdicts: list[dict]) -> None:
-    """Print one table's cells as Markdown."""
+    """Print one table's cells as Markdown, then its counts (also on fewer seeds)."""
     print(f"\n### {name}: ours median [IQR] vs reference median (min-max)\n")
     print("| cell | time ours | time ref | | avoid ours | avoid ref | "
           "| conflicts ours | conflicts ref | |")  # fmt: skip
@@ -173,12 +221,12 @@ def print_table(name: str, verdicts: list[dict]) -> None:
               f"{_mark(v['time_in'])} | {_fmt_ours(o[METRICS[1]])} | "
               f"{_fmt_ref(c.values[METRICS[1]])} | {_mark(v['avoid_in'])} | {conflicts} | "
               f"{_fmt_ref(c.values[METRICS[2]])} | {_mark(v['conflicts_in'])} |")  # fmt: skip
-    n = len(verdicts)
-    times = sum(v["time_in"] for v in verdicts)
-    avoid = sum(v["avoid_in"] for v in verdicts)
-    conflicts = [v["conflicts_in"] for v in verdicts if v["conflicts_in"] is not None]
-    print(f"\ntime in: {times}/{n}, avoidance in: {avoid}/{n}, "
-          f"conflicts in: {sum(conflicts)}/{len(conflicts)}")
+    print(f"\n{counts(verdicts)}")
+    stability = seed_stability(verdicts)
+    if stability:
+        print("\nthe same on fewer of our seeds (a median near a range's end moves in and out):")
+        for line in stability:
+            print(f"- {line}")
 
 
 def _medians(cells: list[Cell], quirks: tuple[str, ...], seeds: int, workers: int,
@@ -221,7 +269,9 @@ def ablate(seeds: int, workers: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument(
+        "--seeds", type=int, default=None, help="episodes per cell (default 30; 10 with --ablate)"
+    )
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--table", choices=[*TABLES, "both"], default="both")
     parser.add_argument("--csv", default=None, help="also write one row per episode here")
@@ -234,13 +284,13 @@ def main() -> None:
     args = parser.parse_args()
     start = time.perf_counter()
     if args.ablate:
-        ablate(args.seeds, args.workers)
+        ablate(args.seeds or 10, args.workers)
         print(f"\n{time.perf_counter() - start:.0f} s, load average {os.getloadavg()[0]:.2f}")
         return
     rows: list[dict] = []
     for name in TABLES if args.table == "both" else [args.table]:
         verdicts = run_table(
-            name, args.seeds, args.workers, rows, args.substeps, args.beacon_relay
+            name, args.seeds or 30, args.workers, rows, args.substeps, args.beacon_relay
         )
         print_table(name, verdicts)
     if args.csv:

@@ -54,6 +54,32 @@ def test_in_range_rules() -> None:
     assert bench.conflicts_in_range(5.0, [0.0, 0.0, 1.0]) is None
 
 
+def test_verdicts_on_fewer_seeds_use_the_first_seeds_only() -> None:
+    # The table prints its counts on seeds 0-9, 0-19, ... beside the full run, so
+    # that a cell that goes in and out with our sampling shows it.
+    bench = _benchmark()
+    cell = bench.Cell("stigmergy", 6, 0.4, {
+        "convergence_time_s": [40.0, 50.0, 60.0],
+        "avoidance_time_per_robot_s": [4.0, 5.0, 6.0],
+        "conflicts_per_robot": [1.0, 1.0, 1.0],
+    })  # fmt: skip
+    # Seeds 0-9 converge at 100 s (out of 30-75 s), seeds 10-29 at 50 s.
+    ours = {("stigmergy", 6, 0.4): {
+        "convergence_time_s": [100.0] * 10 + [50.0] * 20,
+        "avoidance_time_per_robot_s": [5.0] * 30,
+        "conflicts_per_robot": [1.0] * 30,
+    }}  # fmt: skip
+    (full,) = bench.judge([cell], ours)
+    (first,) = bench.judge([cell], ours, 10)
+    assert full["time_in"] and not first["time_in"]
+    assert first["ours"]["convergence_time_s"][1] == 100.0
+    lines = bench.seed_stability([full])
+    assert lines == [
+        "seeds 0-9: time in: 0/1, avoidance in: 1/1, conflicts in: 1/1",
+        "seeds 0-19: time in: 1/1, avoidance in: 1/1, conflicts in: 1/1",
+    ]
+
+
 @pytest.mark.parametrize(
     ("table", "strategy", "n", "r"),
     [

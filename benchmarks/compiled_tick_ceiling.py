@@ -115,7 +115,7 @@ def compiled_ticks(
 
 
 def random_actions(env: SwarmDecisionEnv, seed: int) -> list[SwarmAction]:
-    """``ACTION_SETS`` validated random actions from the action space (opinions undecided)."""
+    """``ACTION_SETS`` random actions from the action space (opinions undecided)."""
     space = env.action_space(env.possible_agents[0])
     space.seed(seed)
     out = []
@@ -123,8 +123,7 @@ def random_actions(env: SwarmDecisionEnv, seed: int) -> list[SwarmAction]:
         dicts = {a: space.sample() for a in env.possible_agents}
         for act in dicts.values():
             act["opinion"] = 0  # no consensus: the episode must not end inside the timing
-        action = SwarmAction.from_dicts(dicts, env.possible_agents)
-        out.append(action.validated(env.possible_agents, env.config.stigmergy_keys))
+        out.append(SwarmAction.from_dicts(dicts, env.possible_agents))
     return out
 
 
@@ -141,7 +140,10 @@ class CompiledWorld:
         assert world is not None and isinstance(world.physics, FastSwarmPhysics)
         if world.stigmergy.handler is not keep_larger_value:
             raise ValueError("the loop delivers with the default conflict handler only")
-        acts = random_actions(env, seed)
+        # What step_batch runs: the actions checked and clipped (once: clipping
+        # is not idempotent to the last bit).
+        agents, keys = env.possible_agents, env.config.stigmergy_keys
+        acts = [a.validated(agents, keys) for a in random_actions(env, seed)]
         self.n = n
         self.physics = world.physics
         q, radio, o, arena, floor = (
@@ -183,12 +185,10 @@ class CompiledWorld:
 
 
 def check_same_motion(n: int, seed: int, ticks: int = 100) -> None:
-    """Raise unless the loop moves the robots as ``step_batch`` does over ``ticks`` ticks.
+    """Raise unless the loop moves the robots exactly as ``step_batch`` does for ``ticks`` ticks.
 
-    The motion depends on the drive and the physics only, so equal positions
-    show that the loop runs the tick's kernels as the env does. Equal to
-    1e-9 m, not bit for bit: compiled into one function, the kernels' floating
-    point comes out a few ulp apart after some ticks (about 1e-15 m after 100).
+    The motion depends on the drive and the physics only, so positions equal
+    bit for bit show that the loop runs the tick's kernels as the env does.
     """
     world = CompiledWorld(n, seed)
     world.run(ticks)
@@ -201,7 +201,7 @@ def check_same_motion(n: int, seed: int, ticks: int = 100) -> None:
         env.step_batch(acts[t % ACTION_SETS])
     assert env.world is not None
     gap = float(np.abs(env.world.positions - world.physics._state.pos).max())
-    if gap > 1e-9:
+    if gap:
         raise AssertionError(f"N = {n}: the compiled loop's robots are {gap:.3g} m off the env's")
 
 

@@ -50,4 +50,4 @@ def test_the_loop_resumes_a_tick_after_growing_a_physics_buffer() -> None:
     for t in range(80):
         env.step_batch(acts[t % bench.ACTION_SETS])
     assert env.world is not None
-    assert np.abs(env.world.positions - world.physics._state.pos).max() < 1e-9
+    assert np.array_equal(env.world.positions, world.physics._state.pos)

@@ -21,7 +21,7 @@ from swarm_decision_env.neighbors import neighbour_lists
 from swarm_decision_env.physics import SwarmPhysics
 from swarm_decision_env.physics_fast import FastSwarmPhysics
 from swarm_decision_env.placement import place_robots
-from swarm_decision_env.radio import Radio, beacon_budget
+from swarm_decision_env.radio import SWARM_LIST_PERIOD, Radio, beacon_budget
 from swarm_decision_env.sensors import SENSING_REACH, occluder_reach, sense_kernel
 from swarm_decision_env.stigmergy import CONFLICT_HANDLERS, KEEP_LOCAL_SUFFIX, Replicas
 from swarm_decision_env.tick_kernels import (
@@ -122,6 +122,12 @@ class World:
         self._ranges = np.full(nodes, float(config.comm_range))
         self._ranges[n:] = self.arena.beacon_range
         self._reach = float(self._ranges.max())
+        # step's radio node positions: the robots' rows are rewritten each tick,
+        # the beacons' stay (node_positions returns a fresh array instead).
+        self._nodes = np.concatenate([positions, self.arena.beacons]) if self.relays else None
+        self._relay_budgets = [  # the beacons' byte budget, by tick modulo its period
+            beacon_budget(t, config.packet_bytes) for t in range(SWARM_LIST_PERIOD)
+        ]
         self.ticks = 0
         self.turning = np.zeros(n, np.int8)
         self.silent: np.ndarray | None = None  # robots whose radio sends nothing (a task sets it)
@@ -162,7 +168,7 @@ class World:
 
     def _radio_masks(self) -> tuple[np.ndarray | None, np.ndarray | None]:
         """The task's silent and deaf robots as masks over the radio nodes."""
-        if not self.relays:
+        if not self.relays or (self.silent is None and self.deaf is None):
             return self.silent, self.deaf
         pad = np.zeros(self.relays, np.bool_)
         return tuple(  # type: ignore[return-value]
@@ -172,9 +178,8 @@ class World:
     def _tick_budgets(self) -> None:
         """Set the beacons' byte budget for this tick (robots keep the packet size)."""
         if self.relays:
-            self.radio.budgets[self.config.n_robots :] = beacon_budget(
-                self.ticks, self.config.packet_bytes
-            )
+            budget = self._relay_budgets[self.ticks % SWARM_LIST_PERIOD]
+            self.radio.budgets[self.config.n_robots :] = budget
 
     def zones(self) -> np.ndarray:
         """Ground-truth zone of each robot (0 nest, 1 A, 2 B), a copy."""
@@ -204,8 +209,13 @@ class World:
         pos, heading = physics.positions, physics.headings
         arena, floor = self.arena, self.floor
         self._tick_budgets()
+        nodes = self._nodes
+        if nodes is None:
+            nodes = pos
+        else:
+            nodes[: cfg.n_robots] = pos
         indptr, indices = links_and_packets(
-            self.node_positions(), self._ranges, cfg.n_robots, arena.half, radio.budgets,
+            nodes, self._ranges, cfg.n_robots, arena.half, radio.budgets,
             radio.bc_pending, radio.bc_tag, radio.bc_value, q.q_type, q.q_value, q.q_ts,
             q.q_writer, o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer,
             o.bytes,

@@ -50,6 +50,7 @@ from gymnasium.vector.utils import batch_space
 from swarm_decision_env.actions import ACTION_KEYS, SwarmAction
 from swarm_decision_env.copy_pool import CopyPool
 from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.group_tick import GroupTick, supports
 from swarm_decision_env.shared_arrays import ArraySpec, SharedArrays, SharedHandle
 from swarm_decision_env.validation import check_int
 
@@ -124,6 +125,9 @@ class EnvCopies:
         self.envs = [SwarmDecisionEnv(**{**env_kwargs, "n_robots": n}) for n in sizes]
         self.next_step = next_step
         self.ended = [False] * len(self.envs)  # next-step mode: reset on the next step
+        # One compiled call steps the whole group where every copy allows it.
+        self.group: GroupTick | None = None
+        self.batched = all(supports(env) for env in self.envs)
 
     def _write(self, k: int, batch: BatchStep, reward: float, terminated: bool,
                truncated: bool) -> None:  # fmt: skip
@@ -141,10 +145,56 @@ class EnvCopies:
         for env, (k, seed) in zip(self.envs, items, strict=True):
             self._write(k, env.reset_batch(seed=seed), 0.0, False, False)
         self.ended = [False] * len(self.envs)
+        if self.batched and all(supports(env) for env in self.envs):  # the worlds' handlers
+            if self.group is None:
+                self.group = GroupTick(self.envs, [k for k, _ in items], self.rows)
+            self.group.refresh()
+        else:
+            self.group = None
         return [None] * len(self.envs)
+
+    def _reset_copy(self, j: int) -> BatchStep:
+        # A copy's next episode (its generator goes on); the group gathers its new arrays.
+        batch = self.envs[j].reset_batch()
+        if self.group is not None:
+            self.group.refresh(j)
+        return batch
+
+    def _step_group(self, items: Sequence[int]) -> list[CopyEnd | None]:
+        # The batched step: one compiled call for every copy, then the ends in Python.
+        group = self.group
+        assert group is not None
+        shared = self.shared
+        live = np.array([not e for e in self.ended], np.bool_)
+        out: list[CopyEnd | None] = [None] * len(self.envs)
+        for j, k in enumerate(items):
+            if self.ended[j]:  # next-step mode: this step's actions are ignored
+                self.ended[j] = False
+                self._write(k, self._reset_copy(j), 0.0, False, False)
+        for j in group.step(live, shared):
+            env, k = self.envs[j], items[j]
+            env.agents = []
+            assert env.world is not None
+            episode = env.task.summary(env.world)
+            a, b = self.rows[k], self.rows[k + 1]
+            if self.next_step:  # it resets on the next step
+                self.ended[j] = True
+                out[j] = CopyEnd(episode)
+                continue
+            info = tuple(shared[key][a:b].copy() for key in ROBOT_INFO_KEYS)
+            out[j] = CopyEnd(episode, shared["obs"][a:b].copy(), info)
+            first = self._reset_copy(j)  # same step: the new episode's first batch
+            reward, terminated, truncated = (
+                float(shared["reward"][k]), bool(shared["terminated"][k]),
+                bool(shared["truncated"][k]),
+            )  # fmt: skip
+            self._write(k, first, reward, terminated, truncated)
+        return out
 
     def step(self, items: Sequence[int]) -> list[CopyEnd | None]:
         """Step every copy (items: copy indices) with its rows of the shared actions."""
+        if self.group is not None:
+            return self._step_group(items)
         out: list[CopyEnd | None] = []
         shared = self.shared
         for j, (env, k) in enumerate(zip(self.envs, items, strict=True)):

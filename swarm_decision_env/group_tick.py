@@ -1,0 +1,354 @@
+"""Many env copies' ticks in one compiled call: the vector env's fast path.
+
+A copy stepped through ``step_validated`` pays for a dozen calls from Python
+per tick (the world's compiled parts, the task's tally, the result objects):
+at N = 20 that Python is about two thirds of the tick. :class:`GroupTick`
+steps a whole group of copies with one compiled call per step instead,
+reading each copy's actions from, and writing its observations, rewards,
+flags and per-robot infos to, the rows of the vector env's shared arrays;
+the per-copy arrays travel as typed lists, built at each copy's reset.
+
+Each copy's tick is the one ``step_validated`` makes, kernel for kernel and
+in the same order, so every result is bit for bit the same (tested): the
+world's tick (:mod:`swarm_decision_env.tick_kernels`, the physics, the
+stigmergy delivery), the study's task (avoidance and byte tally, consensus,
+reward, termination) and the observation packing. The floor's draws come
+from each copy's own generator, drawn before the call in the order the tick
+draws them. Copies that need anything else (the pymunk backend, packet loss,
+a scenario's task, another conflict handler, privileged observations) go
+through ``step_validated``: :func:`supports` tells which.
+
+What the group call keeps up to date in a copy is what the vector env reads
+between steps and at an episode's end: the world's and the task's state,
+``world.ticks`` and the tracker. ``world.readings`` and the env's last
+``BatchStep`` are not refreshed (the copies are the vector env's own).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+from numba import njit, typed
+
+from swarm_decision_env.constants import OPINION_UNDECIDED, WHEEL_DISTANCE
+from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.metrics import _consensus, _tally
+from swarm_decision_env.observation import fill_observations
+from swarm_decision_env.physics_fast import FastSwarmPhysics, _grown, _tick
+from swarm_decision_env.physics_fast_layout import _DONE
+from swarm_decision_env.radio import SWARM_LIST_PERIOD
+from swarm_decision_env.stigmergy import (
+    _deliver_max,
+    _deliver_max_local_ties,
+    _deliver_min,
+    _deliver_min_local_ties,
+)
+from swarm_decision_env.task import DecisionTask
+from swarm_decision_env.tick_kernels import begin_world_tick, hear_and_sense, links_and_packets
+
+# The built-in delivery kernels, by the index the group call branches on.
+_DELIVERY = (_deliver_max, _deliver_min, _deliver_max_local_ties, _deliver_min_local_ties)
+
+# Per-copy arrays the group call reads and writes, as (list name, getter).
+_WORLD_ARRAYS = (
+    "known", "value", "ts", "writer", "conflicts", "q_type", "q_value", "q_ts", "q_writer",
+    "bc_pending", "bc_tag", "bc_value", "budgets", "heard", "o_tag", "o_value", "o_type",
+    "o_svalue", "o_ts", "o_writer", "o_bytes", "turning", "ranges", "nodes", "rho", "tiles",
+    "avoid_ticks", "bytes_sent",
+)  # fmt: skip
+
+
+def supports(env: SwarmDecisionEnv) -> bool:
+    """Whether :class:`GroupTick` can step this env's episodes (else ``step_validated``).
+
+    The fast physics backend, the study's task (:class:`DecisionTask` itself),
+    no packet loss, one of the built-in conflict handlers, no privileged
+    observations and no rendering.
+    """
+    cfg = env.config
+    if cfg.physics != "fast" or cfg.packet_loss > 0.0 or cfg.privileged_observations:
+        return False
+    if cfg.render_mode is not None or type(env.task) is not DecisionTask:
+        return False
+    world = env.world
+    return world is None or any(world.stigmergy._deliver is k for k in _DELIVERY)
+
+
+def _copy_arrays(env: SwarmDecisionEnv) -> dict[str, np.ndarray]:
+    world = env.world
+    assert world is not None
+    q, radio, o = world.stigmergy, world.radio, world.radio.outbox
+    tracker = env.task.tracker
+    tiles = world.floor.tiles
+    return {
+        "known": q.known, "value": q.value, "ts": q.ts, "writer": q.writer,
+        "conflicts": q.conflicts, "q_type": q.q_type, "q_value": q.q_value, "q_ts": q.q_ts,
+        "q_writer": q.q_writer, "bc_pending": radio.bc_pending, "bc_tag": radio.bc_tag,
+        "bc_value": radio.bc_value, "budgets": radio.budgets, "heard": radio.heard,
+        "o_tag": o.bc_tag, "o_value": o.bc_value, "o_type": o.st_type, "o_svalue": o.st_value,
+        "o_ts": o.st_ts, "o_writer": o.st_writer, "o_bytes": o.bytes,
+        "turning": world.turning, "ranges": world._ranges,
+        "nodes": world.physics.positions if world._nodes is None else world._nodes,
+        "rho": world.floor.rho, "tiles": world._no_tiles if tiles is None else tiles,
+        "avoid_ticks": tracker.avoid_ticks, "bytes_sent": tracker.bytes_sent,
+    }  # fmt: skip
+
+
+@njit(cache=True)
+def _group_step(
+    first: int, resume_substep: int, rows: np.ndarray, copies: np.ndarray, live: np.ndarray,
+    a_move: np.ndarray, a_broadcast: np.ndarray, a_belief: np.ndarray, a_put: np.ndarray,
+    a_put_value: np.ndarray, a_get: np.ndarray, a_opinion: np.ndarray, u: np.ndarray,
+    u_rows: np.ndarray, arrays: typed.List, states: typed.List,
+    world_ticks: np.ndarray, task_ticks: np.ndarray, consensus: np.ndarray,
+    conflicts_before: np.ndarray, relay_budgets: np.ndarray, scalars: np.ndarray,
+    ints: np.ndarray, light: np.ndarray, beacons: np.ndarray, beacon_zone: np.ndarray,
+    offsets: np.ndarray, obs: np.ndarray,
+    i_avoiding: np.ndarray, i_contact: np.ndarray, i_conflicts: np.ndarray,
+    i_opinion: np.ndarray, i_zone: np.ndarray, reward: np.ndarray, terminated: np.ndarray,
+    truncated: np.ndarray,
+) -> tuple[int, int, int]:  # fmt: skip
+    """Step the live copies of the group from group index ``first`` on.
+
+    Returns (group index, physics status, substep): (len, 0, 0) when every
+    copy stepped, else the copy whose physics buffer ran out, mid-tick (the
+    caller grows it and calls again from it with ``resume_substep``).
+    """
+    (max_speed, dt, bias, face, length, cell, half, wall, reach, edge, tile_size,
+     beacon_range, r_time, r_avoid, r_conflict, r_byte, r_correct, r_wrong) = (
+        scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5], scalars[6],
+        scalars[7], scalars[8], scalars[9], scalars[10], scalars[11], scalars[12],
+        scalars[13], scalars[14], scalars[15], scalars[16], scalars[17],
+    )  # fmt: skip
+    substeps, cells_x, handler, inside_miss, light_quirk, better, max_cycles = (
+        ints[0], ints[1], ints[2], ints[3] != 0, ints[4] != 0, ints[5], ints[6]
+    )  # fmt: skip
+    for j in range(first, copies.shape[0]):
+        if not live[j]:
+            continue
+        k = copies[j]
+        a, b = rows[k], rows[k + 1]
+        n = b - a
+        st = states[j]
+        (known, value, ts, writer, conflicts, q_type, q_value, q_ts, q_writer, bc_pending,
+         bc_tag, bc_value, budgets, heard, o_tag, o_value, o_type, o_svalue, o_ts, o_writer,
+         o_bytes, turning, ranges, node_pos, rho, tiles, avoid_ticks, bytes_sent, fw,
+         tn) = arrays[j]  # fmt: skip
+        if j == first and resume_substep >= 0:
+            status, s = _tick(st, fw, tn, resume_substep, True, substeps, dt, bias, face,
+                              length, cell, cells_x)  # fmt: skip
+        else:
+            cb = 0
+            for i in range(n):
+                cb += conflicts[i]
+            conflicts_before[j] = cb  # kept across a resume
+            forward, turn = begin_world_tick(
+                a_put[a:b], a_put_value[a:b], a_get[a:b], a_broadcast[a:b], a_belief[a:b],
+                a_move[a:b], known, value, ts, writer, q_type, q_value, q_ts, q_writer,
+                bc_pending, bc_tag, bc_value, turning, max_speed, WHEEL_DISTANCE,
+            )  # fmt: skip
+            fw[:] = forward
+            tn[:] = turn
+            status, s = _tick(st, fw, tn, 0, False, substeps, dt, bias, face, length, cell,
+                              cells_x)  # fmt: skip
+        if status != _DONE:
+            return j, status, s
+        pos = st.pos
+        if node_pos.shape[0] > n:  # relaying beacons: their rows stay, budgets by tick
+            node_pos[:n] = pos
+            budgets[n:] = relay_budgets[world_ticks[j] % relay_budgets.shape[0]]
+        else:
+            node_pos = pos
+        indptr, indices = links_and_packets(
+            node_pos, ranges, n, half, budgets, bc_pending, bc_tag, bc_value, q_type, q_value,
+            q_ts, q_writer, o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
+        )  # fmt: skip
+        lost = np.zeros(indices.shape[0], np.bool_)
+        args = (indptr, indices, lost, o_type, o_svalue, o_ts, o_writer, known, value, ts,
+                writer, conflicts, q_type, q_value, q_ts, q_writer)  # fmt: skip
+        if handler == 0:
+            _deliver_max(*args)
+        elif handler == 1:
+            _deliver_min(*args)
+        elif handler == 2:
+            _deliver_max_local_ties(*args)
+        else:
+            _deliver_min_local_ties(*args)
+        proximity, contact, lights, ground, beacon, zone, avoiding = hear_and_sense(
+            indptr[: n + 1], indices, lost, o_tag, o_value, heard, pos, st.ang, wall,
+            inside_miss, reach, half, light, light_quirk, u[u_rows[j]:u_rows[j + 1]], rho,
+            tiles, edge, tile_size, beacons, beacon_zone, beacon_range,
+        )  # fmt: skip
+        world_ticks[j] += 1
+        # The study's task: DecisionTask.end_tick with MetricsTracker.update.
+        task_ticks[j] += 1
+        cons = _consensus(a_opinion[a:b])
+        consensus[j] = cons
+        cb = conflicts_before[j]
+        avoiders, sent = _tally(avoiding, o_bytes, avoid_ticks, bytes_sent)
+        ca = 0
+        for i in range(n):
+            ca += conflicts[i]
+        r = (r_time + r_avoid * float(avoiders) / n + r_conflict * (ca - cb) / n
+             + r_byte * float(sent) / n)  # fmt: skip
+        done = cons != OPINION_UNDECIDED
+        if done and better != OPINION_UNDECIDED:
+            r += r_correct if cons == better else r_wrong
+        reward[k] = r
+        terminated[k] = done
+        truncated[k] = not done and task_ticks[j] >= max_cycles
+        view = obs[a:b]
+        fill_observations(view, offsets, proximity, lights, ground, beacon, heard, known[:n],
+                          value[:n], ts[:n])  # fmt: skip
+        for i in range(n):
+            i_avoiding[a + i] = avoiding[i]
+            i_contact[a + i] = contact[i]
+            i_conflicts[a + i] = conflicts[i]
+            i_opinion[a + i] = a_opinion[a + i]
+            i_zone[a + i] = zone[i]
+    return copies.shape[0], _DONE, 0
+
+
+class GroupTick:
+    """Steps a group of env copies, all of whose episodes :func:`supports`, in one call.
+
+    Between an episode's reset and its end the group's own counters (world
+    and task ticks, the consensus) are the truth; :meth:`sync` writes them to
+    a copy's world and tracker, which :meth:`step` does for every copy whose
+    episode ended, before the caller reads its summary.
+
+    Args:
+        envs: The group's copies (reset before each :meth:`refresh`).
+        copies: Each env's copy index in the vector env (its rows and flags).
+        rows: Row offsets of every copy of the vector env, shape (K + 1,).
+    """
+
+    def __init__(
+        self, envs: Sequence[SwarmDecisionEnv], copies: Sequence[int], rows: np.ndarray
+    ) -> None:
+        """Keep the envs; their arrays are gathered at each :meth:`refresh`."""
+        self.envs = list(envs)
+        self.copies = np.asarray(copies, np.int64)
+        self.rows = np.asarray(rows, np.int64)
+        sizes = [env.config.n_robots for env in self.envs]
+        self._drive = [(np.zeros(n), np.zeros(n)) for n in sizes]
+        self.world_ticks = np.zeros(len(sizes), np.int64)
+        self.task_ticks = np.zeros(len(sizes), np.int64)
+        self.consensus = np.zeros(len(sizes), np.int64)
+        self.conflicts_before = np.zeros(len(sizes), np.int64)
+        self.arrays: typed.List | None = None
+        self.states: typed.List | None = None
+        self.rngs: list[np.random.Generator] = []
+
+    def refresh(self, j: int | None = None) -> None:
+        """Gather copy ``j``'s arrays after its reset (None: every copy's, after all reset)."""
+        if j is None or self.arrays is None:
+            self.rngs = [env.np_random for env in self.envs]
+            self.arrays = typed.List([self._arrays_of(i) for i in range(len(self.envs))])
+            self.states = typed.List([self._physics(env)._state for env in self.envs])
+            self._constants(self.envs[0])
+            for i in range(len(self.envs)):
+                self._counters_of(i)
+            return
+        assert self.states is not None
+        self.arrays[j] = self._arrays_of(j)
+        self.states[j] = self._physics(self.envs[j])._state
+        self._counters_of(j)
+
+    def _arrays_of(self, j: int) -> tuple[np.ndarray, ...]:
+        arrays = _copy_arrays(self.envs[j])
+        return (*(arrays[name] for name in _WORLD_ARRAYS), *self._drive[j])
+
+    @staticmethod
+    def _physics(env: SwarmDecisionEnv) -> FastSwarmPhysics:
+        assert env.world is not None and isinstance(env.world.physics, FastSwarmPhysics)
+        return env.world.physics
+
+    def _counters_of(self, j: int) -> None:
+        env = self.envs[j]
+        assert env.world is not None
+        self.rngs[j] = env.world.rng  # a reset with a seed makes a new generator
+        assert self.rngs[j] is env.np_random
+        self.world_ticks[j] = env.world.ticks
+        self.task_ticks[j] = env.task.tracker.ticks
+        self.consensus[j] = env.task.tracker.consensus
+
+    def sync(self, j: int) -> None:
+        """Write the group's counters of copy ``j`` to its world and tracker."""
+        env = self.envs[j]
+        assert env.world is not None
+        env.world.ticks = int(self.world_ticks[j])
+        tracker = env.task.tracker
+        tracker.ticks = int(self.task_ticks[j])
+        tracker.consensus = int(self.consensus[j])
+        physics = self._physics(env)
+        physics.positions = physics._state.pos.copy()
+        physics.headings = physics._state.ang.copy()
+
+    def _constants(self, env: SwarmDecisionEnv) -> None:
+        world = env.world
+        assert world is not None
+        cfg, arena, ph = env.config, world.arena, self._physics(env)
+        handler = next(i for i, k in enumerate(_DELIVERY) if world.stigmergy._deliver is k)
+        self.scalars = np.array([
+            cfg.max_speed, ph.dt, ph._bias_coef, ph._face, ph._length, ph._cell, arena.half,
+            arena.wall_face, world._sensing_reach, arena.zone_edge, cfg.tile_size,
+            arena.beacon_range, cfg.reward_time, cfg.reward_avoidance, cfg.reward_conflict,
+            cfg.reward_radio_byte, cfg.reward_correct, cfg.reward_wrong,
+        ], np.float64)  # fmt: skip
+        self.ints = np.array([
+            ph.substeps, ph._cells_x, handler, world._inside_miss, world._light_quirk,
+            env.task.tracker.better, cfg.max_cycles,
+        ], np.int64)  # fmt: skip
+        self.relay_budgets = np.array(world._relay_budgets, np.int64)
+        assert len(world._relay_budgets) == SWARM_LIST_PERIOD
+        self.light, self.beacons, self.beacon_zone = arena.light, arena.beacons, arena.beacon_zone
+        self.offsets = env.layout.kernel_offsets()
+        self.draws = world.floor.tiles is None  # the Bernoulli floor draws each tick
+        draws = [4 * e.config.n_robots if self.draws else 0 for e in self.envs]
+        self.u_rows = np.concatenate([[0], np.cumsum(draws)]).astype(np.int64)
+        self.u = np.empty(int(self.u_rows[-1]))
+        rows = self.u_rows
+        self.draw_views = [self.u[rows[i] : rows[i + 1]] for i in range(len(self.envs))]
+
+    def step(self, live: np.ndarray, shared: Mapping[str, np.ndarray]) -> list[int]:
+        """Step the copies where ``live`` is set with their rows of the shared actions.
+
+        Writes their observations, per-robot infos, rewards and flags into
+        ``shared``; an ended episode's summary and reset are the caller's.
+
+        Returns:
+            The group indices of the copies whose episode ended (synced).
+        """
+        u, u_rows = self.u, self.u_rows
+        if self.draws:  # the floor's draws (Floor.uniform_draws), each from its copy's generator
+            flags = live.tolist()
+            for rng, out, flag in zip(self.rngs, self.draw_views, flags, strict=True):
+                if flag:
+                    rng.random(out=out)
+        first, resume = 0, -1
+        while True:
+            j, status, s = _group_step(
+                first, resume, self.rows, self.copies, live, shared["action_move"],
+                shared["action_broadcast"], shared["action_belief"], shared["action_put"],
+                shared["action_put_value"], shared["action_get"], shared["action_opinion"],
+                u, u_rows, self.arrays, self.states, self.world_ticks, self.task_ticks,
+                self.consensus, self.conflicts_before, self.relay_budgets, self.scalars,
+                self.ints, self.light, self.beacons, self.beacon_zone, self.offsets,
+                shared["obs"], shared["avoiding"], shared["contact"], shared["conflicts"],
+                shared["opinion"], shared["zone"], shared["reward"], shared["terminated"],
+                shared["truncated"],
+            )  # fmt: skip
+            if status == _DONE:
+                break
+            physics = self._physics(self.envs[j])  # a buffer ran out mid-tick: grow, resume
+            physics._state = _grown(physics._state, status)
+            assert self.states is not None
+            self.states[j] = physics._state
+            first, resume = j, s
+        ended = live & (shared["terminated"][self.copies] | shared["truncated"][self.copies])
+        done = [int(i) for i in np.flatnonzero(ended)]
+        for i in done:
+            self.sync(i)
+        return done

@@ -1,0 +1,129 @@
+"""The vector env's batched step (one compiled call per group of copies) is the per-copy step.
+
+``SwarmVectorEnv`` steps a group's copies through
+:class:`swarm_decision_env.group_tick.GroupTick` when every copy allows it,
+and through each env's ``step_validated`` otherwise. The two must give the
+same observations, rewards, flags, per-robot infos and episode ends, bit for
+bit, across resets, in both auto-reset modes and for every world the batched
+step takes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+import swarm_decision_env.vector as vector
+from swarm_decision_env.group_tick import supports
+from swarm_decision_env.stigmergy import keep_larger_value
+from swarm_decision_env.vector import SwarmVectorEnv
+
+
+def _local_group(venv: SwarmVectorEnv) -> Any:
+    """The copies this process steps (all of them with ``workers=1``)."""
+    return venv._pool._local
+
+
+def _run(sizes: list[int], steps: int, kwargs: dict[str, Any], batched: bool,
+         monkeypatch: pytest.MonkeyPatch) -> tuple[list[Any], bool]:  # fmt: skip
+    with monkeypatch.context() as m:
+        if not batched:
+            m.setattr(vector, "supports", lambda env: False)
+        venv = SwarmVectorEnv(sizes, **kwargs)
+        try:
+            out: list[Any] = [venv.reset(seed=5)[0]]
+            used = _local_group(venv).group is not None
+            venv.action_space.seed(7)
+            for _ in range(steps):
+                action = venv.action_space.sample()
+                action["opinion"] = np.where(action["opinion"] == 2, 1, action["opinion"])
+                out.append(venv.step(action))
+        finally:
+            venv.close()
+    return out, used
+
+
+def _assert_same(a: Any, b: Any) -> None:
+    if isinstance(a, dict):
+        assert a.keys() == b.keys()
+        for key in a:
+            _assert_same(a[key], b[key])
+    elif isinstance(a, (tuple, list)):
+        assert len(a) == len(b)
+        for x, y in zip(a, b, strict=True):
+            _assert_same(x, y)
+    elif isinstance(a, np.ndarray) and a.dtype == object:
+        assert a.shape == b.shape
+        for x, y in zip(a, b, strict=True):
+            _assert_same(x, y)
+    elif isinstance(a, np.ndarray):
+        np.testing.assert_array_equal(a, b)
+    else:
+        assert a == b
+
+
+CASES: dict[str, dict[str, Any]] = {
+    "default": {},
+    "no-relay": {"beacon_relay": False},
+    "tiles": {"floor": "tiles", "comm_range": 1.2},
+    "study-profile": {"profile": "study"},
+    "min-handler": {"conflict_handler": "min_value", "stigmergy_keys": 3},
+    "next-step": {"autoreset_mode": "NextStep"},
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_the_batched_step_is_the_per_copy_step(case: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 60, **CASES[case]}
+    sizes = [3, 7, 2]
+    batched, used = _run(sizes, 150, kwargs, True, monkeypatch)
+    plain, plain_used = _run(sizes, 150, kwargs, False, monkeypatch)
+    assert used and not plain_used
+    _assert_same(batched, plain)
+    ends = sum(int(step[2].any() or step[3].any()) for step in batched[1:])
+    assert ends >= 3  # episodes ended (by consensus or the limit) and the copies went on
+
+
+def test_a_physics_buffer_that_runs_out_mid_step_is_grown(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 10**6}
+    plain, _ = _run([20, 12], 80, kwargs, False, monkeypatch)
+    venv = SwarmVectorEnv([20, 12], **kwargs)
+    try:
+        got: list[Any] = [venv.reset(seed=5)[0]]
+        copies = _local_group(venv)
+        for env in copies.envs:  # room for two contacts: a crowded substep stops the call
+            physics = env.world.physics
+            physics._state = physics._state._replace(
+                con_i=np.zeros((4, 2), np.int64), con_f=np.zeros((2, 13))
+            )
+        copies.group.refresh()
+        venv.action_space.seed(7)
+        for _ in range(80):
+            action = venv.action_space.sample()
+            action["opinion"] = np.where(action["opinion"] == 2, 1, action["opinion"])
+            got.append(venv.step(action))
+        assert copies.envs[0].world.physics._state.con_i.shape[1] > 2  # it grew
+    finally:
+        venv.close()
+    _assert_same(got, plain)
+
+
+def test_worlds_the_batched_step_does_not_take_step_copy_by_copy() -> None:
+    from swarm_decision_env import swarm_decision_v0
+
+    def env(**kw: Any) -> Any:
+        e = swarm_decision_v0.parallel_env(n_robots=3, **kw).unwrapped
+        e.reset_batch(seed=0)
+        return e
+
+    assert supports(env(physics="fast"))
+    assert not supports(env())  # pymunk
+    assert not supports(env(physics="fast", packet_loss=0.1))
+    assert not supports(env(physics="fast", privileged_observations=True))
+    assert not supports(env(physics="fast", failures="crash:1@0"))  # a scenario's task
+    custom = env(physics="fast", conflict_handler=keep_larger_value)
+    assert supports(custom)  # the built-in handler passed as a function

@@ -6,12 +6,17 @@ robot's observation (``single_observation_space``, the env's Box, with the
 bounds of the largest copy) and action (``single_action_space``, the env's
 Dict), as parameter sharing needs: a
 shared policy maps a (M, D) batch of observations to a batch of actions, a
-dict of arrays with M rows (``action_space`` is the Dict space batched). Each
-copy steps through ``step_batch``, so nothing per robot goes through Python
-dicts, and copies can run in ``workers`` processes (one per core; this
-process steps the first group while the worker processes step theirs). The
-actions, observations, rewards and per-robot infos travel through arrays in
-shared memory (:mod:`swarm_decision_env.shared_arrays`), not through pipes.
+dict of arrays with M rows (``action_space`` is the Dict space batched).
+Each group of copies steps in one compiled call
+(:class:`~swarm_decision_env.group_tick.GroupTick`) where its copies' worlds
+allow it (:func:`~swarm_decision_env.group_tick.supports`: fast physics, no
+packet loss, the study's task, a built-in conflict handler), else copy by
+copy through ``step_validated``, bit for bit the same either way; nothing
+per robot goes through Python dicts, and copies can run in ``workers``
+processes (one per core; this process steps the first group while the
+worker processes step theirs). The actions, observations, rewards and
+per-robot infos travel through arrays in shared memory
+(:mod:`swarm_decision_env.shared_arrays`), not through pipes.
 
 Sub-env order: copy by copy, robots in ``possible_agents`` order inside a
 copy. Rewards are each copy's team reward, given to each of its robots.

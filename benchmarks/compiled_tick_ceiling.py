@@ -2,16 +2,18 @@
 
 The env's tick is a handful of compiled kernels with Python between them (the
 action checks, the task's scoring, the result objects). At N = 20 the Python
-is about two thirds of a tick, so the vector env's robot-steps/s is bounded
-by it. The design change that removes it is a batched world: every copy's
-whole tick in one compiled call, ``prange`` over the copies. This benchmark
-measures what that design could reach before anyone builds it: the world's
-own tick kernels (local stigmergy operations, broadcast queue and drive, the
-physics, radio links and packets, stigmergy delivery, broadcasts heard,
-sensors, avoidance, observation packing) looped inside one compiled call on
-a real env's world, with random actions, beside the same world stepped
-through ``step_batch``; then the compiled loop in one process and in two at
-once (the two cores, as ``prange`` over copies would use them).
+is about two thirds of a tick, so a copy-by-copy vector env's robot-steps/s
+is bounded by it. The design change that removes it is a batched world:
+every copy's whole tick in one compiled call (the vector env's
+:class:`~swarm_decision_env.group_tick.GroupTick`). This benchmark measures
+the upper bound of that design: the world's own tick kernels (local
+stigmergy operations, broadcast queue and drive, the physics, radio links
+and packets, stigmergy delivery, broadcasts heard, sensors, avoidance,
+observation packing) looped inside one compiled call on one real env's
+world (which stays in the cache), with random actions, beside the same
+world stepped through ``step_batch``; then the compiled loop in one process
+and in two at once (the two cores, as the vector env's two workers use
+them).
 
 Left out of the loop, so the figures are an upper bound: the action checks
 and clipping, the task's per-tick tally and reward, packet loss (none by

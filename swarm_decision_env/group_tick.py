@@ -18,10 +18,15 @@ draws them. Copies that need anything else (the pymunk backend, packet loss,
 a scenario's task, another conflict handler, privileged observations) go
 through ``step_validated``: :func:`supports` tells which.
 
-What the group call keeps up to date in a copy is what the vector env reads
-between steps and at an episode's end: the world's and the task's state,
-``world.ticks`` and the tracker. ``world.readings`` and the env's last
-``BatchStep`` are not refreshed (the copies are the vector env's own).
+During an episode the group call keeps a copy's world and task arrays (the
+replicas, queues, physics state, the tracker's tallies) up to date, and its
+counters (world and task ticks, the consensus) in arrays of its own; they
+and the physics' ``positions`` / ``headings`` copies are written back to the
+copy when its episode ends (:meth:`GroupTick.sync`), before the vector env
+reads its summary. ``world.readings`` and the env's last ``BatchStep`` are
+not refreshed. So a copy's ``state()``, ``tracker`` or ``world.ticks`` are
+only current at an episode's end: the copies are the vector env's own, and
+it reads nothing else of them.
 """
 
 from __future__ import annotations

@@ -10,7 +10,8 @@ dict of arrays with M rows (``action_space`` is the Dict space batched).
 Each group of copies steps in one compiled call
 (:class:`~swarm_decision_env.group_tick.GroupTick`) where its copies' worlds
 allow it (:func:`~swarm_decision_env.group_tick.supports`: fast physics, no
-packet loss, the study's task, a built-in conflict handler), else copy by
+packet loss, the study's task, a built-in conflict handler, no privileged
+observations), else copy by
 copy through ``step_validated``, bit for bit the same either way; nothing
 per robot goes through Python dicts, and copies can run in ``workers``
 processes (one per core; this process steps the first group while the

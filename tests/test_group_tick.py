@@ -71,13 +71,18 @@ CASES: dict[str, dict[str, Any]] = {
     "study-profile": {"profile": "study"},
     "min-handler": {"conflict_handler": "min_value", "stigmergy_keys": 3},
     "next-step": {"autoreset_mode": "NextStep"},
+    # No better zone, no radio, the congestion terms of the reward, one-tick episodes.
+    "edges": {"rho_a": 0.5, "rho_b": 0.5, "comm_range": 0.0, "reward_avoidance": -0.1,
+              "reward_conflict": -0.05, "reward_radio_byte": -0.001},
+    "one-tick": {"max_cycles": 1},
 }
+SIZES = {"edges": [1, 3, 2]}
 
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_the_batched_step_is_the_per_copy_step(case: str, monkeypatch: pytest.MonkeyPatch) -> None:
     kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 60, **CASES[case]}
-    sizes = [3, 7, 2]
+    sizes = SIZES.get(case, [3, 7, 2])
     batched, used = _run(sizes, 150, kwargs, True, monkeypatch)
     plain, plain_used = _run(sizes, 150, kwargs, False, monkeypatch)
     assert used and not plain_used
@@ -95,18 +100,22 @@ def test_a_physics_buffer_that_runs_out_mid_step_is_grown(
     try:
         got: list[Any] = [venv.reset(seed=5)[0]]
         copies = _local_group(venv)
-        for env in copies.envs:  # room for two contacts: a crowded substep stops the call
+        for env in copies.envs:  # room for two contacts, pairs and candidates: the call stops
             physics = env.world.physics
-            physics._state = physics._state._replace(
-                con_i=np.zeros((4, 2), np.int64), con_f=np.zeros((2, 13))
-            )
+            st = physics._state
+            physics._state = st._replace(  # as a fresh world with that room would start
+                con_i=np.zeros((4, 2), np.int64), con_f=np.zeros((2, 13)),
+                pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy(),
+                scratch=np.zeros(2, np.int64),
+            )  # fmt: skip
         copies.group.refresh()
         venv.action_space.seed(7)
         for _ in range(80):
             action = venv.action_space.sample()
             action["opinion"] = np.where(action["opinion"] == 2, 1, action["opinion"])
             got.append(venv.step(action))
-        assert copies.envs[0].world.physics._state.con_i.shape[1] > 2  # it grew
+        grown = copies.envs[0].world.physics._state
+        assert min(grown.con_i.shape[1], grown.pair_i.shape[1], grown.scratch.shape[0]) > 2
     finally:
         venv.close()
     _assert_same(got, plain)

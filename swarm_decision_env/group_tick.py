@@ -55,7 +55,7 @@ from swarm_decision_env.tick_kernels import begin_world_tick, hear_and_sense, li
 # The built-in delivery kernels, by the index the group call branches on.
 _DELIVERY = (_deliver_max, _deliver_min, _deliver_max_local_ties, _deliver_min_local_ties)
 
-# Per-copy arrays the group call reads and writes, as (list name, getter).
+# Per-copy arrays the group call reads and writes (a tuple per copy, in this order).
 _WORLD_ARRAYS = (
     "known", "value", "ts", "writer", "conflicts", "q_type", "q_value", "q_ts", "q_writer",
     "bc_pending", "bc_tag", "bc_value", "budgets", "heard", "o_tag", "o_value", "o_type",

@@ -4,6 +4,9 @@
 compiled call to measure what a batched world could reach; its figures only
 mean something if the loop moves the robots as ``step_batch`` does, including
 when a physics buffer runs out mid-tick and the loop resumes after growing it.
+The benchmark checks the first on every run; these are ``slow`` tests (``pytest
+-m slow``): they check a benchmark, not what a user runs, and its loop's
+compilation would add about 15-40 s to every suite run.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from swarm_decision_env import swarm_decision_v0
 
@@ -28,12 +32,14 @@ def _benchmark():  # type: ignore[no-untyped-def]
     return module
 
 
+@pytest.mark.slow
 def test_the_loop_moves_the_robots_as_the_env_does() -> None:
     bench = _benchmark()
     bench.check_same_motion(12, 3, ticks=60)
     assert bench.compiled_rate(12, 3, seconds=0.05) > 0
 
 
+@pytest.mark.slow
 def test_the_loop_resumes_a_tick_after_growing_a_physics_buffer() -> None:
     bench = _benchmark()
     world = bench.CompiledWorld(20, 0)

@@ -49,7 +49,7 @@ from swarm_decision_env.stigmergy import (
     _deliver_min,
     _deliver_min_local_ties,
 )
-from swarm_decision_env.task import DecisionTask
+from swarm_decision_env.task import DecisionTask, tick_reward
 from swarm_decision_env.tick_kernels import begin_world_tick, hear_and_sense, links_and_packets
 
 # The built-in delivery kernels, by the index the group call branches on.
@@ -195,8 +195,7 @@ def _group_step(
         ca = 0
         for i in range(n):
             ca += conflicts[i]
-        r = (r_time + r_avoid * float(avoiders) / n + r_conflict * (ca - cb) / n
-             + r_byte * float(sent) / n)  # fmt: skip
+        r = tick_reward(r_time, r_avoid, r_conflict, r_byte, n, avoiders, ca - cb, sent)
         done = cons != OPINION_UNDECIDED
         if done and better != OPINION_UNDECIDED:
             r += r_correct if cons == better else r_wrong

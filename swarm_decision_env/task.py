@@ -20,12 +20,34 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.constants import OPINION_UNDECIDED, ZONE_A, ZONE_B, ZONE_NEST
 from swarm_decision_env.metrics import MetricsTracker, consensus_of, total
 from swarm_decision_env.world import World
+
+
+@njit(cache=True)
+def tick_reward(
+    time: float, avoidance: float, conflict: float, radio_byte: float, n: int, avoiders: int,
+    new_conflicts: int, sent: int,
+) -> float:  # fmt: skip
+    """The team reward of a tick before any consensus bonus (the config's reward weights).
+
+    Args:
+        time: ``reward_time``, per tick.
+        avoidance: ``reward_avoidance``, per robot avoiding, over ``n``.
+        conflict: ``reward_conflict``, per new stigmergy conflict, over ``n``.
+        radio_byte: ``reward_radio_byte``, per byte sent, over ``n``.
+        n: Robots.
+        avoiders: Robots avoiding this tick.
+        new_conflicts: Conflicts counted this tick, over the swarm.
+        sent: Bytes sent this tick, over the swarm.
+    """
+    return (time + avoidance * float(avoiders) / n + conflict * new_conflicts / n
+            + radio_byte * float(sent) / n)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -129,12 +151,10 @@ class DecisionTask:
         avoiders, sent_total = tracker.update(avoid, sent, self.consensus(action.opinion))
         self.record(world, action)
         n = cfg.n_robots
-        reward = (
-            cfg.reward_time
-            + cfg.reward_avoidance * float(avoiders) / n
-            + cfg.reward_conflict * (total(world.replicas.conflicts) - conflicts_before) / n
-            + cfg.reward_radio_byte * float(sent_total) / n
-        )
+        reward = tick_reward(
+            cfg.reward_time, cfg.reward_avoidance, cfg.reward_conflict, cfg.reward_radio_byte, n,
+            avoiders, total(world.replicas.conflicts) - conflicts_before, sent_total,
+        )  # fmt: skip
         terminated = self.is_final(tracker.consensus)
         correct = tracker.correct()
         if terminated and correct is not None:  # None: no zone is better

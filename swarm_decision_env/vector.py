@@ -131,9 +131,8 @@ class EnvCopies:
         self.envs = [SwarmDecisionEnv(**{**env_kwargs, "n_robots": n}) for n in sizes]
         self.next_step = next_step
         self.ended = [False] * len(self.envs)  # next-step mode: reset on the next step
-        # One compiled call steps the whole group where every copy allows it.
+        # One compiled call steps the whole group where every copy allows it (set at reset).
         self.group: GroupTick | None = None
-        self.batched = all(supports(env) for env in self.envs)
 
     def _write(self, k: int, batch: BatchStep, reward: float, terminated: bool,
                truncated: bool) -> None:  # fmt: skip
@@ -151,7 +150,7 @@ class EnvCopies:
         for env, (k, seed) in zip(self.envs, items, strict=True):
             self._write(k, env.reset_batch(seed=seed), 0.0, False, False)
         self.ended = [False] * len(self.envs)
-        if self.batched and all(supports(env) for env in self.envs):  # the worlds' handlers
+        if all(supports(env) for env in self.envs):  # checked on the worlds: their handlers
             if self.group is None:
                 self.group = GroupTick(self.envs, [k for k, _ in items], self.rows)
             self.group.refresh()

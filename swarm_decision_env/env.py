@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from gymnasium import spaces
@@ -13,6 +13,7 @@ from pettingzoo import ParallelEnv
 from swarm_decision_env.actions import SwarmAction, action_space
 from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.constants import OPINION_NAMES, ZONE_NAMES
+from swarm_decision_env.group_tick import EnvTick, supports
 from swarm_decision_env.metrics import MetricsTracker, total
 from swarm_decision_env.observation import ObservationLayout, fill_observations
 from swarm_decision_env.placement import start_poses
@@ -200,6 +201,10 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         self._heading_change = np.zeros(cfg.n_robots)
         self._observation_spaces: dict[str, spaces.Box] = {}
         self._action_spaces: dict[str, spaces.Dict] = {}
+        # step_validated's one-call tick (group_tick.EnvTick), built at the first
+        # step of an episode where group_tick.supports the env; False: never.
+        self._fused_tick_allowed = True
+        self._fused: EnvTick | Literal[False] | None = None
 
     # One space object per agent, as PettingZoo asks, cached on the instance:
     # functools.cache on a method would keep every env (and its world) alive.
@@ -260,6 +265,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         poses = start_poses(self.config.n_robots, self.config.arena_size, options)
         self.world = World(self.config, self._np_random, poses)
         self.task.reset(self.world, self._np_random)
+        self._fused = None  # decided at the episode's first step
         self.agents = list(self.possible_agents)
         n = self.config.n_robots
         self._displacement = np.zeros((n, 2))
@@ -340,6 +346,10 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
                 f"step_validated() takes one row per robot: move has shape {action.move.shape}, "
                 f"expected ({self.config.n_robots}, 2)"
             )
+        if self._fused is None:  # the episode's first step: can its tick be one call?
+            self._fused = EnvTick(self) if self._fused_tick_allowed and supports(self) else False
+        if self._fused is not False:
+            return self._step_fused(self._fused, action)
         action = self.task.begin_tick(world, action)
         conflicts_before = total(world.replicas.conflicts)
         position_before = world.positions.copy()
@@ -358,6 +368,38 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         self._last = batch
         if self.render_mode == "human":
             self.render()
+        return batch
+
+    def _step_fused(self, fused: EnvTick, action: SwarmAction) -> BatchStep:
+        # step_validated's tick in one compiled call: the same kernels, task and
+        # packing, in the same order (bit for bit, tested); the study's task has
+        # no begin_tick events and records nothing of its own.
+        world = self.world
+        assert world is not None
+        position_before, heading_before = world.positions, world.headings  # replaced, not written
+        reward, terminated, truncated = fused.step(action)
+        self._displacement = world.positions - position_before
+        self._heading_change = world.headings - heading_before
+        episode = None
+        if terminated or truncated:
+            episode = self.task.summary(world)
+            self.agents = []
+        readings = world.readings
+        batch = BatchStep(
+            observations=fused.obs.copy(),
+            rewards=reward,
+            terminated=terminated,
+            truncated=truncated,
+            avoiding=readings.avoiding,
+            contact=readings.contact,
+            conflicts=world.replicas.conflicts.copy(),
+            opinion=np.asarray(action.opinion, np.int8).copy(),
+            zone=world.zones(),
+            position=world.positions.copy(),
+            heading=world.headings.copy(),
+            episode=episode,
+        )
+        self._last = batch
         return batch
 
     def _check_live(self) -> None:

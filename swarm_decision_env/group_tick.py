@@ -1,4 +1,4 @@
-"""Many env copies' ticks in one compiled call: the vector env's fast path.
+"""Env ticks in one compiled call: a vector env group's copies, or one env.
 
 A copy stepped through ``step_validated`` pays for a dozen calls from Python
 per tick (the world's compiled parts, the task's tally, the result objects):
@@ -27,19 +27,26 @@ reads its summary. ``world.readings`` and the env's last ``BatchStep`` are
 not refreshed. So a copy's ``state()``, ``tracker`` or ``world.ticks`` are
 only current at an episode's end: the copies are the vector env's own, and
 it reads nothing else of them.
+
+:class:`EnvTick` is the same tick for one env, a group of one: the env's
+``step_validated`` runs it where :func:`supports` allows, and writes the
+counters, poses and ``world.readings`` back after every tick, so that
+everything a caller reads stays current.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Protocol
 
 import numpy as np
 from numba import njit, typed
 
+from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.config import EnvConfig
 from swarm_decision_env.constants import OPINION_UNDECIDED, WHEEL_DISTANCE
-from swarm_decision_env.env import SwarmDecisionEnv
 from swarm_decision_env.metrics import _consensus, _tally
-from swarm_decision_env.observation import fill_observations
+from swarm_decision_env.observation import ObservationLayout, fill_observations
 from swarm_decision_env.physics_fast import FastSwarmPhysics, _grown, _tick
 from swarm_decision_env.physics_fast_layout import _DONE
 from swarm_decision_env.radio import SWARM_LIST_PERIOD
@@ -51,6 +58,7 @@ from swarm_decision_env.stigmergy import (
 )
 from swarm_decision_env.task import DecisionTask, tick_reward
 from swarm_decision_env.tick_kernels import begin_world_tick, hear_and_sense, links_and_packets
+from swarm_decision_env.world import Readings, World
 
 # The built-in delivery kernels, by the index the group call branches on.
 _DELIVERY = (_deliver_max, _deliver_min, _deliver_max_local_ties, _deliver_min_local_ties)
@@ -64,7 +72,21 @@ _WORLD_ARRAYS = (
 )  # fmt: skip
 
 
-def supports(env: SwarmDecisionEnv) -> bool:
+class CopyEnv(Protocol):
+    """What the one-call ticks read of an env (a ``SwarmDecisionEnv``, which imports this)."""
+
+    config: EnvConfig
+    world: World | None
+    task: DecisionTask
+    layout: ObservationLayout
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's only random generator."""
+        ...
+
+
+def supports(env: CopyEnv) -> bool:
     """Whether :class:`GroupTick` can step this env's episodes (else ``step_validated``).
 
     The fast physics backend, the study's task (:class:`DecisionTask` itself),
@@ -80,7 +102,7 @@ def supports(env: SwarmDecisionEnv) -> bool:
     return world is None or any(world.stigmergy._deliver is k for k in _DELIVERY)
 
 
-def _copy_arrays(env: SwarmDecisionEnv) -> dict[str, np.ndarray]:
+def _copy_arrays(env: CopyEnv) -> dict[str, np.ndarray]:
     world = env.world
     assert world is not None
     q, radio, o = world.stigmergy, world.radio, world.radio.outbox
@@ -101,6 +123,120 @@ def _copy_arrays(env: SwarmDecisionEnv) -> dict[str, np.ndarray]:
 
 
 @njit(cache=True)
+def _copy_tick(
+    j: int, resume_substep: int, k: int, rows: np.ndarray,
+    a_move: np.ndarray, a_broadcast: np.ndarray, a_belief: np.ndarray, a_put: np.ndarray,
+    a_put_value: np.ndarray, a_get: np.ndarray, a_opinion: np.ndarray, u: np.ndarray,
+    u_rows: np.ndarray, arrays: typed.List, states: typed.List,
+    world_ticks: np.ndarray, task_ticks: np.ndarray, consensus: np.ndarray,
+    conflicts_before: np.ndarray, relay_budgets: np.ndarray, scalars: np.ndarray,
+    ints: np.ndarray, light: np.ndarray, beacons: np.ndarray, beacon_zone: np.ndarray,
+    offsets: np.ndarray, obs: np.ndarray,
+    i_avoiding: np.ndarray, i_contact: np.ndarray, i_conflicts: np.ndarray,
+    i_opinion: np.ndarray, i_zone: np.ndarray, reward: np.ndarray, terminated: np.ndarray,
+    truncated: np.ndarray,
+) -> tuple[int, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip # noqa: E501
+    """One copy's whole tick: group index ``j``, vector env copy ``k`` (its rows and flags).
+
+    ``resume_substep`` >= 0 resumes the physics step there (after a buffer
+    grew), else the tick starts. Returns the physics status and substep, then
+    the tick's readings (proximity, contact, light, ground, beacon zone, zone,
+    avoidance: empty unless the status is done).
+    """
+    (max_speed, dt, bias, face, length, cell, half, wall, reach, edge, tile_size,
+     beacon_range, r_time, r_avoid, r_conflict, r_byte, r_correct, r_wrong) = (
+        scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5], scalars[6],
+        scalars[7], scalars[8], scalars[9], scalars[10], scalars[11], scalars[12],
+        scalars[13], scalars[14], scalars[15], scalars[16], scalars[17],
+    )  # fmt: skip
+    substeps, cells_x, handler, inside_miss, light_quirk, better, max_cycles = (
+        ints[0], ints[1], ints[2], ints[3] != 0, ints[4] != 0, ints[5], ints[6]
+    )  # fmt: skip
+    a, b = rows[k], rows[k + 1]
+    n = b - a
+    st = states[j]
+    (known, value, ts, writer, conflicts, q_type, q_value, q_ts, q_writer, bc_pending,
+     bc_tag, bc_value, budgets, heard, o_tag, o_value, o_type, o_svalue, o_ts, o_writer,
+     o_bytes, turning, ranges, node_pos, rho, tiles, avoid_ticks, bytes_sent, fw,
+     tn) = arrays[j]  # fmt: skip
+    if resume_substep >= 0:
+        status, s = _tick(st, fw, tn, resume_substep, True, substeps, dt, bias, face,
+                          length, cell, cells_x)  # fmt: skip
+    else:
+        cb = 0
+        for i in range(n):
+            cb += conflicts[i]
+        conflicts_before[j] = cb  # kept across a resume
+        forward, turn = begin_world_tick(
+            a_put[a:b], a_put_value[a:b], a_get[a:b], a_broadcast[a:b], a_belief[a:b],
+            a_move[a:b], known, value, ts, writer, q_type, q_value, q_ts, q_writer,
+            bc_pending, bc_tag, bc_value, turning, max_speed, WHEEL_DISTANCE,
+        )  # fmt: skip
+        fw[:] = forward
+        tn[:] = turn
+        status, s = _tick(st, fw, tn, 0, False, substeps, dt, bias, face, length, cell,
+                          cells_x)  # fmt: skip
+    if status != _DONE:
+        e8 = np.empty((0, 8), np.float32)
+        e = np.empty(0, np.bool_)
+        z = np.empty(0, np.int8)
+        return status, s, e8, e, e8, np.empty((0, 4), np.float32), z, z, e
+    pos = st.pos
+    if node_pos.shape[0] > n:  # relaying beacons: their rows stay, budgets by tick
+        node_pos[:n] = pos
+        budgets[n:] = relay_budgets[world_ticks[j] % relay_budgets.shape[0]]
+    else:
+        node_pos = pos
+    indptr, indices = links_and_packets(
+        node_pos, ranges, n, half, budgets, bc_pending, bc_tag, bc_value, q_type, q_value,
+        q_ts, q_writer, o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
+    )  # fmt: skip
+    lost = np.zeros(indices.shape[0], np.bool_)
+    args = (indptr, indices, lost, o_type, o_svalue, o_ts, o_writer, known, value, ts,
+            writer, conflicts, q_type, q_value, q_ts, q_writer)  # fmt: skip
+    if handler == 0:
+        _deliver_max(*args)
+    elif handler == 1:
+        _deliver_min(*args)
+    elif handler == 2:
+        _deliver_max_local_ties(*args)
+    else:
+        _deliver_min_local_ties(*args)
+    proximity, contact, lights, ground, beacon, zone, avoiding = hear_and_sense(
+        indptr[: n + 1], indices, lost, o_tag, o_value, heard, pos, st.ang, wall,
+        inside_miss, reach, half, light, light_quirk, u[u_rows[j]:u_rows[j + 1]], rho,
+        tiles, edge, tile_size, beacons, beacon_zone, beacon_range,
+    )  # fmt: skip
+    world_ticks[j] += 1
+    # The study's task: DecisionTask.end_tick with MetricsTracker.update.
+    task_ticks[j] += 1
+    cons = _consensus(a_opinion[a:b])
+    consensus[j] = cons
+    cb = conflicts_before[j]
+    avoiders, sent = _tally(avoiding, o_bytes, avoid_ticks, bytes_sent)
+    ca = 0
+    for i in range(n):
+        ca += conflicts[i]
+    r = tick_reward(r_time, r_avoid, r_conflict, r_byte, n, avoiders, ca - cb, sent)
+    done = cons != OPINION_UNDECIDED
+    if done and better != OPINION_UNDECIDED:
+        r += r_correct if cons == better else r_wrong
+    reward[k] = r
+    terminated[k] = done
+    truncated[k] = not done and task_ticks[j] >= max_cycles
+    view = obs[a:b]
+    fill_observations(view, offsets, proximity, lights, ground, beacon, heard, known[:n],
+                      value[:n], ts[:n])  # fmt: skip
+    for i in range(n):
+        i_avoiding[a + i] = avoiding[i]
+        i_contact[a + i] = contact[i]
+        i_conflicts[a + i] = conflicts[i]
+        i_opinion[a + i] = a_opinion[a + i]
+        i_zone[a + i] = zone[i]
+    return status, s, proximity, contact, lights, ground, beacon, zone, avoiding
+
+
+@njit(cache=True)
 def _group_step(
     first: int, resume_substep: int, rows: np.ndarray, copies: np.ndarray, live: np.ndarray,
     a_move: np.ndarray, a_broadcast: np.ndarray, a_belief: np.ndarray, a_put: np.ndarray,
@@ -114,103 +250,25 @@ def _group_step(
     i_opinion: np.ndarray, i_zone: np.ndarray, reward: np.ndarray, terminated: np.ndarray,
     truncated: np.ndarray,
 ) -> tuple[int, int, int]:  # fmt: skip
-    """Step the live copies of the group from group index ``first`` on.
+    """Step the live copies of the group from group index ``first`` on (:func:`_copy_tick`).
 
     Returns (group index, physics status, substep): (len, 0, 0) when every
     copy stepped, else the copy whose physics buffer ran out, mid-tick (the
     caller grows it and calls again from it with ``resume_substep``).
     """
-    (max_speed, dt, bias, face, length, cell, half, wall, reach, edge, tile_size,
-     beacon_range, r_time, r_avoid, r_conflict, r_byte, r_correct, r_wrong) = (
-        scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5], scalars[6],
-        scalars[7], scalars[8], scalars[9], scalars[10], scalars[11], scalars[12],
-        scalars[13], scalars[14], scalars[15], scalars[16], scalars[17],
-    )  # fmt: skip
-    substeps, cells_x, handler, inside_miss, light_quirk, better, max_cycles = (
-        ints[0], ints[1], ints[2], ints[3] != 0, ints[4] != 0, ints[5], ints[6]
-    )  # fmt: skip
     for j in range(first, copies.shape[0]):
         if not live[j]:
             continue
-        k = copies[j]
-        a, b = rows[k], rows[k + 1]
-        n = b - a
-        st = states[j]
-        (known, value, ts, writer, conflicts, q_type, q_value, q_ts, q_writer, bc_pending,
-         bc_tag, bc_value, budgets, heard, o_tag, o_value, o_type, o_svalue, o_ts, o_writer,
-         o_bytes, turning, ranges, node_pos, rho, tiles, avoid_ticks, bytes_sent, fw,
-         tn) = arrays[j]  # fmt: skip
-        if j == first and resume_substep >= 0:
-            status, s = _tick(st, fw, tn, resume_substep, True, substeps, dt, bias, face,
-                              length, cell, cells_x)  # fmt: skip
-        else:
-            cb = 0
-            for i in range(n):
-                cb += conflicts[i]
-            conflicts_before[j] = cb  # kept across a resume
-            forward, turn = begin_world_tick(
-                a_put[a:b], a_put_value[a:b], a_get[a:b], a_broadcast[a:b], a_belief[a:b],
-                a_move[a:b], known, value, ts, writer, q_type, q_value, q_ts, q_writer,
-                bc_pending, bc_tag, bc_value, turning, max_speed, WHEEL_DISTANCE,
-            )  # fmt: skip
-            fw[:] = forward
-            tn[:] = turn
-            status, s = _tick(st, fw, tn, 0, False, substeps, dt, bias, face, length, cell,
-                              cells_x)  # fmt: skip
+        resume = resume_substep if j == first else -1
+        status, s, _, _, _, _, _, _, _ = _copy_tick(
+            j, resume, copies[j], rows, a_move, a_broadcast,
+            a_belief, a_put, a_put_value, a_get, a_opinion, u, u_rows, arrays, states,
+            world_ticks, task_ticks, consensus, conflicts_before, relay_budgets, scalars, ints,
+            light, beacons, beacon_zone, offsets, obs, i_avoiding, i_contact, i_conflicts,
+            i_opinion, i_zone, reward, terminated, truncated,
+        )  # fmt: skip
         if status != _DONE:
             return j, status, s
-        pos = st.pos
-        if node_pos.shape[0] > n:  # relaying beacons: their rows stay, budgets by tick
-            node_pos[:n] = pos
-            budgets[n:] = relay_budgets[world_ticks[j] % relay_budgets.shape[0]]
-        else:
-            node_pos = pos
-        indptr, indices = links_and_packets(
-            node_pos, ranges, n, half, budgets, bc_pending, bc_tag, bc_value, q_type, q_value,
-            q_ts, q_writer, o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
-        )  # fmt: skip
-        lost = np.zeros(indices.shape[0], np.bool_)
-        args = (indptr, indices, lost, o_type, o_svalue, o_ts, o_writer, known, value, ts,
-                writer, conflicts, q_type, q_value, q_ts, q_writer)  # fmt: skip
-        if handler == 0:
-            _deliver_max(*args)
-        elif handler == 1:
-            _deliver_min(*args)
-        elif handler == 2:
-            _deliver_max_local_ties(*args)
-        else:
-            _deliver_min_local_ties(*args)
-        proximity, contact, lights, ground, beacon, zone, avoiding = hear_and_sense(
-            indptr[: n + 1], indices, lost, o_tag, o_value, heard, pos, st.ang, wall,
-            inside_miss, reach, half, light, light_quirk, u[u_rows[j]:u_rows[j + 1]], rho,
-            tiles, edge, tile_size, beacons, beacon_zone, beacon_range,
-        )  # fmt: skip
-        world_ticks[j] += 1
-        # The study's task: DecisionTask.end_tick with MetricsTracker.update.
-        task_ticks[j] += 1
-        cons = _consensus(a_opinion[a:b])
-        consensus[j] = cons
-        cb = conflicts_before[j]
-        avoiders, sent = _tally(avoiding, o_bytes, avoid_ticks, bytes_sent)
-        ca = 0
-        for i in range(n):
-            ca += conflicts[i]
-        r = tick_reward(r_time, r_avoid, r_conflict, r_byte, n, avoiders, ca - cb, sent)
-        done = cons != OPINION_UNDECIDED
-        if done and better != OPINION_UNDECIDED:
-            r += r_correct if cons == better else r_wrong
-        reward[k] = r
-        terminated[k] = done
-        truncated[k] = not done and task_ticks[j] >= max_cycles
-        view = obs[a:b]
-        fill_observations(view, offsets, proximity, lights, ground, beacon, heard, known[:n],
-                          value[:n], ts[:n])  # fmt: skip
-        for i in range(n):
-            i_avoiding[a + i] = avoiding[i]
-            i_contact[a + i] = contact[i]
-            i_conflicts[a + i] = conflicts[i]
-            i_opinion[a + i] = a_opinion[a + i]
-            i_zone[a + i] = zone[i]
     return copies.shape[0], _DONE, 0
 
 
@@ -229,7 +287,7 @@ class GroupTick:
     """
 
     def __init__(
-        self, envs: Sequence[SwarmDecisionEnv], copies: Sequence[int], rows: np.ndarray
+        self, envs: Sequence[CopyEnv], copies: Sequence[int], rows: np.ndarray
     ) -> None:
         """Keep the envs; their arrays are gathered at each :meth:`refresh`."""
         self.envs = list(envs)
@@ -265,7 +323,7 @@ class GroupTick:
         return (*(arrays[name] for name in _WORLD_ARRAYS), *self._drive[j])
 
     @staticmethod
-    def _physics(env: SwarmDecisionEnv) -> FastSwarmPhysics:
+    def _physics(env: CopyEnv) -> FastSwarmPhysics:
         assert env.world is not None and isinstance(env.world.physics, FastSwarmPhysics)
         return env.world.physics
 
@@ -290,7 +348,7 @@ class GroupTick:
         physics.positions = physics._state.pos.copy()
         physics.headings = physics._state.ang.copy()
 
-    def _constants(self, env: SwarmDecisionEnv) -> None:
+    def _constants(self, env: CopyEnv) -> None:
         world = env.world
         assert world is not None
         cfg, arena, ph = env.config, world.arena, self._physics(env)
@@ -356,3 +414,70 @@ class GroupTick:
         for i in done:
             self.sync(i)
         return done
+
+
+class EnvTick:
+    """One env's whole tick in one compiled call: ``step_validated``'s fast path.
+
+    A group of one (:func:`_copy_tick`, the vector env's per-copy tick), for
+    the single env of :func:`supports`, with everything a caller can read
+    kept current after every tick: the world's and the tracker's counters,
+    the physics' ``positions`` and ``headings`` (:meth:`GroupTick.sync`) and
+    ``world.readings``. Build it after the env's reset; a physics rebuilt
+    mid-episode (``World.move_robots``) is picked up at the next tick.
+
+    Args:
+        env: The env, reset.
+    """
+
+    def __init__(self, env: CopyEnv) -> None:
+        """Gather the env's arrays and allocate the tick's outputs."""
+        world = env.world
+        assert world is not None
+        n = env.config.n_robots
+        self.world = world
+        self.physics = world.physics
+        self.group = GroupTick([env], [0], np.array([0, n], np.int64))
+        self.group.refresh()
+        self.obs = np.empty((n, env.layout.size), np.float32)
+        # The group's per-robot info rows: the tick's readings give them here.
+        self._info = (np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.int64),
+                      np.empty(n, np.int8), np.empty(n, np.int8))  # fmt: skip
+        self._flags = (np.zeros(1), np.zeros(1, np.bool_), np.zeros(1, np.bool_))
+
+    def step(self, action: SwarmAction) -> tuple[float, bool, bool]:
+        """Run one tick with a validated action; observations go to :attr:`obs`.
+
+        Returns:
+            The team reward, terminated and truncated.
+        """
+        world, group = self.world, self.group
+        if world.physics is not self.physics:  # rebuilt mid-episode: gather it again
+            self.physics = world.physics
+            group.refresh(0)
+        if group.draws:  # the floor's draws, from the env's generator
+            group.rngs[0].random(out=group.draw_views[0])
+        reward, terminated, truncated = self._flags
+        resume = -1
+        while True:
+            status, substep, proximity, contact, light, ground, beacon, zone, avoiding = (
+                _copy_tick(
+                    0, resume, 0, group.rows, action.move, action.broadcast, action.belief,
+                    action.put, action.put_value, action.get, action.opinion, group.u,
+                    group.u_rows, group.arrays, group.states, group.world_ticks,
+                    group.task_ticks, group.consensus, group.conflicts_before,
+                    group.relay_budgets, group.scalars, group.ints, group.light, group.beacons,
+                    group.beacon_zone, group.offsets, self.obs, *self._info, reward,
+                    terminated, truncated,
+                )
+            )  # fmt: skip
+            if status == _DONE:
+                break
+            physics = group._physics(group.envs[0])  # a buffer ran out mid-tick: grow, resume
+            physics._state = _grown(physics._state, status)
+            assert group.states is not None
+            group.states[0] = physics._state
+            resume = substep
+        group.sync(0)
+        world.readings = Readings(proximity, light, ground, beacon, contact, avoiding, zone)
+        return float(reward[0]), bool(terminated[0]), bool(truncated[0])

@@ -119,12 +119,15 @@ def proximity_kernel(
                 contact[i] = True
         c0 = math.cos(heading[i])
         s0 = math.sin(heading[i])
+        # A sensor on the ring is at least this far from every wall along any
+        # ray: beyond the range, no wall can be read, so none is cast at.
+        walls_out_of_range = min(wall - abs(px), wall - abs(py)) - r > PROXIMITY_RANGE
         for k in range(8):
             ux = c0 * _RING_COS[k] - s0 * _RING_SIN[k]
             uy = s0 * _RING_COS[k] + c0 * _RING_SIN[k]
             ox = px + r * ux
             oy = py + r * uy
-            best = _wall_hit(ox, oy, ux, uy, wall)
+            best = math.inf if walls_out_of_range else _wall_hit(ox, oy, ux, uy, wall)
             for s in range(indptr[i], indptr[i + 1]):
                 j = indices[s]
                 cx = ox - pos[j, 0]
@@ -202,6 +205,21 @@ def _occluded(pos: np.ndarray, i: int, lx: float, ly: float,
     return False
 
 
+TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, inline="always")
+def _wrap_angle(x: float) -> float:
+    # (x + pi) % (2 pi) - pi, bit for bit: when |x + pi| < 2 pi, fmod returns
+    # it unchanged, so Python's modulo is at most one addition of 2 pi.
+    y = x + math.pi
+    if 0.0 <= y < TWO_PI:
+        return y - math.pi
+    if -TWO_PI < y < 0.0:
+        return (y + TWO_PI) - math.pi
+    return y % TWO_PI - math.pi
+
+
 @njit(cache=True)
 def light_kernel(
     pos: np.ndarray, heading: np.ndarray, light: np.ndarray, index_quirk: bool,
@@ -224,12 +242,12 @@ def light_kernel(
         strength = math.exp(-2.0 * d)
         # The light's bearing in the robot frame, in [-pi, pi); the centre sensor
         # is round(bearing / spacing) mod 8, rounding half away from zero.
-        bearing = (math.atan2(dy, dx) - heading[i] + math.pi) % (2.0 * math.pi) - math.pi
+        bearing = _wrap_angle(math.atan2(dy, dx) - heading[i])
         f_idx = bearing / spacing
         centre = int(f_idx + 0.5) if f_idx > 0.0 else int(f_idx - 0.5)
         for offset in range(-2, 3):
             k = (centre + offset) % 8
-            dtheta = (bearing - k * LIGHT_SPACING + math.pi) % (2.0 * math.pi) - math.pi
+            dtheta = _wrap_angle(bearing - k * LIGHT_SPACING)
             scale = 1.0 - 2.0 * abs(dtheta) / math.pi
             if scale > 0.0:
                 out[i, k] += strength * scale

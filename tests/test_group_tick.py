@@ -1,11 +1,14 @@
-"""The vector env's batched step (one compiled call per group of copies) is the per-copy step.
+"""The one-call ticks (a group of copies, or one env) are the tick made of many calls.
 
 ``SwarmVectorEnv`` steps a group's copies through
 :class:`swarm_decision_env.group_tick.GroupTick` when every copy allows it,
-and through each env's ``step_validated`` otherwise. The two must give the
-same observations, rewards, flags, per-robot infos and episode ends, bit for
-bit, across resets, in both auto-reset modes and for every world the batched
-step takes.
+and through each env's ``step_validated`` otherwise; a single env's
+``step_validated`` runs its tick through
+:class:`swarm_decision_env.group_tick.EnvTick` where it can. Each must give
+the same observations, rewards, flags, per-robot infos and episode ends as
+the tick of separate calls (``World.step`` and ``DecisionTask.end_tick``),
+bit for bit, across resets, in both auto-reset modes and for every world the
+one-call tick takes.
 """
 
 from __future__ import annotations
@@ -15,7 +18,10 @@ from typing import Any
 import numpy as np
 import pytest
 
+import swarm_decision_env.env as env_module
 import swarm_decision_env.vector as vector
+from swarm_decision_env import swarm_decision_v0
+from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.group_tick import supports
 from swarm_decision_env.stigmergy import keep_larger_value
 from swarm_decision_env.vector import SwarmVectorEnv
@@ -29,8 +35,9 @@ def _local_group(venv: SwarmVectorEnv) -> Any:
 def _run(sizes: list[int], steps: int, kwargs: dict[str, Any], batched: bool,
          monkeypatch: pytest.MonkeyPatch) -> tuple[list[Any], bool]:  # fmt: skip
     with monkeypatch.context() as m:
-        if not batched:
+        if not batched:  # every copy through World.step and DecisionTask.end_tick
             m.setattr(vector, "supports", lambda env: False)
+            m.setattr(env_module, "supports", lambda env: False)
         venv = SwarmVectorEnv(sizes, **kwargs)
         try:
             out: list[Any] = [venv.reset(seed=5)[0]]
@@ -122,8 +129,6 @@ def test_a_physics_buffer_that_runs_out_mid_step_is_grown(
 
 
 def test_worlds_the_batched_step_does_not_take_step_copy_by_copy() -> None:
-    from swarm_decision_env import swarm_decision_v0
-
     def env(**kw: Any) -> Any:
         e = swarm_decision_v0.parallel_env(n_robots=3, **kw).unwrapped
         e.reset_batch(seed=0)
@@ -136,3 +141,80 @@ def test_worlds_the_batched_step_does_not_take_step_copy_by_copy() -> None:
     assert not supports(env(physics="fast", failures="crash:1@0"))  # a scenario's task
     custom = env(physics="fast", conflict_handler=keep_larger_value)
     assert supports(custom)  # the built-in handler passed as a function
+
+
+def _shrink(env: Any) -> None:
+    """Leave room for two contacts, pairs and candidates: the next tick's call stops."""
+    physics = env.world.physics
+    st = physics._state
+    physics._state = st._replace(  # as a fresh world with that room would start
+        con_i=np.zeros((4, 2), np.int64), con_f=np.zeros((2, 13)),
+        pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy(),
+        scratch=np.zeros(2, np.int64),
+    )  # fmt: skip
+
+
+def _episodes(
+    kwargs: dict[str, Any], fused: bool, ticks: int, n: int = 7, move_at: int | None = None,
+    shrink: bool = False,
+) -> tuple[list[Any], Any]:
+    """Every tick's BatchStep, state, readings and counters of one env over several episodes.
+
+    Returns them and the env.
+    """
+    env = swarm_decision_v0.parallel_env(n_robots=n, **kwargs).unwrapped
+    env._fused_tick_allowed = fused
+    rng = np.random.default_rng(3)
+    out: list[Any] = [env.reset_batch(seed=11).observations]
+    if shrink:
+        _shrink(env)
+    space = env.action_space(env.possible_agents[0])
+    space.seed(4)
+    for t in range(ticks):
+        if move_at is not None and t == move_at:  # a test's mid-episode move
+            env.world.move_robots(rng.uniform(-1.5, 1.5, (n, 2)), rng.uniform(-3, 3, n))
+        d = {a: space.sample() for a in env.possible_agents}
+        for act in d.values():
+            act["opinion"] = min(int(act["opinion"]), 1)
+        batch = env.step_batch(SwarmAction.from_dicts(d, env.possible_agents))
+        assert (env._fused is not False) == fused
+        r = env.world.readings
+        out.append((vars(batch), env.state(), vars(r), env.world.ticks, env.tracker.ticks,
+                    env.tracker.consensus, env.tracker.avoid_ticks.copy(),
+                    env.tracker.bytes_sent.copy(), env.world.positions.copy()))  # fmt: skip
+        if batch.terminated or batch.truncated:
+            out.append(env.reset_batch().observations)
+    return out, env
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c != "next-step"])
+def test_one_env_s_one_call_tick_is_the_tick_of_separate_calls(case: str) -> None:
+    kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 40, **CASES[case]}
+    n = 2 if case == "edges" else 7
+    fused, _ = _episodes(kwargs, True, 130, n)
+    plain, _ = _episodes(kwargs, False, 130, n)
+    _assert_same(fused, plain)
+    assert sum(1 for step in fused if isinstance(step, np.ndarray)) >= 3  # episodes ended
+
+
+def test_one_env_s_one_call_tick_follows_a_mid_episode_move() -> None:
+    kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 10**6}
+    fused, _ = _episodes(kwargs, True, 60, 20, move_at=25)
+    plain, _ = _episodes(kwargs, False, 60, 20, move_at=25)
+    _assert_same(fused, plain)
+
+
+def test_one_env_s_one_call_tick_grows_a_physics_buffer_that_runs_out() -> None:
+    kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 10**6}
+    plain, _ = _episodes(kwargs, False, 80, 20)
+    fused, env = _episodes(kwargs, True, 80, 20, shrink=True)
+    _assert_same(fused, plain)
+    grown = env.world.physics._state
+    assert min(grown.con_i.shape[1], grown.pair_i.shape[1]) > 2  # both ran out, mid-tick
+
+
+def test_an_env_the_one_call_tick_does_not_take_steps_through_separate_calls() -> None:
+    env = swarm_decision_v0.parallel_env(n_robots=3, packet_loss=0.2, physics="fast").unwrapped
+    env.reset_batch(seed=0)
+    env.step_batch(SwarmAction.idle(3, env.config.stigmergy_keys))
+    assert env._fused is False

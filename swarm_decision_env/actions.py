@@ -61,17 +61,14 @@ _FIELDS: tuple[tuple[str, Any, Any], ...] = (
 @njit(cache=True)
 def _clip_actions(
     move: np.ndarray, broadcast: np.ndarray, belief: np.ndarray, put: np.ndarray,
-    put_value: np.ndarray, get: np.ndarray, opinion: np.ndarray,
-) -> tuple[int, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip # noqa: E501
-    # Returns (first non-finite robot or -1, its field index, the clipped arrays).
+    put_value: np.ndarray, get: np.ndarray, opinion: np.ndarray, o_move: np.ndarray,
+    o_bc: np.ndarray, o_belief: np.ndarray, o_put: np.ndarray, o_pv: np.ndarray,
+    o_get: np.ndarray, o_op: np.ndarray,
+) -> tuple[int, int]:  # fmt: skip
+    # Clips into the o_ arrays (allocated by the caller: numba's boxing of returned
+    # arrays costs more than NumPy's allocation); returns the first non-finite
+    # robot or -1 and its field index.
     n, keys = put.shape
-    o_move = np.empty((n, 2))
-    o_bc = np.empty(n, np.int8)
-    o_belief = np.empty(n)
-    o_put = np.empty((n, keys), np.bool_)
-    o_pv = np.empty((n, keys))
-    o_get = np.empty((n, keys), np.bool_)
-    o_op = np.empty(n, np.int8)
     for i in range(n):
         # Element by element: a sum of large finite values overflows to inf.
         bad = -1
@@ -94,7 +91,7 @@ def _clip_actions(
         if bad < 0 and not np.isfinite(opinion[i]):
             bad = 6
         if bad >= 0:
-            return i, bad, o_move, o_bc, o_belief, o_put, o_pv, o_get, o_op
+            return i, bad
         mx = move[i, 0]
         my = move[i, 1]
         length = math.hypot(mx, my)
@@ -113,7 +110,7 @@ def _clip_actions(
             o_put[i, k] = put[i, k] != 0.0
             o_pv[i, k] = min(max(put_value[i, k], 0.0), 1.0)
             o_get[i, k] = get[i, k] != 0.0
-    return -1, -1, o_move, o_bc, o_belief, o_put, o_pv, o_get, o_op
+    return -1, -1
 
 
 @functools.lru_cache(maxsize=64)
@@ -210,14 +207,18 @@ class SwarmAction:
                     )
                 raw = raw.reshape(shape)
             arrays.append(raw.astype(dtype, copy=False))
-        clean = _clip_actions(*arrays)
-        if clean[0] >= 0:
-            field, robot = ACTION_KEYS[clean[1]], int(clean[0])
+        out = (
+            np.empty((n, 2)), np.empty(n, np.int8), np.empty(n), np.empty((n, keys), np.bool_),
+            np.empty((n, keys)), np.empty((n, keys), np.bool_), np.empty(n, np.int8),
+        )  # fmt: skip
+        robot, field_index = _clip_actions(*arrays, *out)
+        if robot >= 0:
+            field = ACTION_KEYS[field_index]
             raise ValueError(
                 f"action of {agents[robot]}: {field!r} is not finite "
                 f"({np.asarray(getattr(self, field))[robot]!r})"
             )
-        return SwarmAction(*clean[2:])
+        return SwarmAction(*out)
 
     @classmethod
     def from_dicts(cls, actions: Mapping[str, Any], agents: Sequence[str]) -> SwarmAction:

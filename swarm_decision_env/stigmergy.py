@@ -251,6 +251,16 @@ def _deliver(
             if lost[s_idx]:
                 continue
             s = indices[s_idx]
+            # Most senders send nothing in a tick of Honey Bee (no stigmergy) or
+            # of Stigmergy: skip them with one look at their keys. (No array of
+            # senders: an allocation here made numba refuse to cache the kernel.)
+            silent = True
+            for k in range(keys):
+                if o_type[s, k] != MSG_NONE:
+                    silent = False
+                    break
+            if silent:
+                continue
             for kind in range(MSG_PUT, MSG_QUERY + 1):
                 for k in range(keys):
                     if o_type[s, k] != kind:

@@ -86,6 +86,17 @@ CASES: dict[str, dict[str, Any]] = {
 SIZES = {"edges": [1, 3, 2]}
 
 
+def _shrink(env: Any) -> None:
+    """Leave room for two contacts, pairs and candidates: the next tick's call stops."""
+    physics = env.world.physics
+    st = physics._state
+    physics._state = st._replace(  # as a fresh world with that room would start
+        con_i=np.zeros((4, 2), np.int64), con_f=np.zeros((2, 13)),
+        pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy(),
+        scratch=np.zeros(2, np.int64),
+    )  # fmt: skip
+
+
 @pytest.mark.parametrize("case", list(CASES))
 def test_the_batched_step_is_the_per_copy_step(case: str, monkeypatch: pytest.MonkeyPatch) -> None:
     kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 60, **CASES[case]}
@@ -107,14 +118,8 @@ def test_a_physics_buffer_that_runs_out_mid_step_is_grown(
     try:
         got: list[Any] = [venv.reset(seed=5)[0]]
         copies = _local_group(venv)
-        for env in copies.envs:  # room for two contacts, pairs and candidates: the call stops
-            physics = env.world.physics
-            st = physics._state
-            physics._state = st._replace(  # as a fresh world with that room would start
-                con_i=np.zeros((4, 2), np.int64), con_f=np.zeros((2, 13)),
-                pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy(),
-                scratch=np.zeros(2, np.int64),
-            )  # fmt: skip
+        for env in copies.envs:
+            _shrink(env)
         copies.group.refresh()
         venv.action_space.seed(7)
         for _ in range(80):
@@ -141,17 +146,6 @@ def test_worlds_the_batched_step_does_not_take_step_copy_by_copy() -> None:
     assert not supports(env(physics="fast", failures="crash:1@0"))  # a scenario's task
     custom = env(physics="fast", conflict_handler=keep_larger_value)
     assert supports(custom)  # the built-in handler passed as a function
-
-
-def _shrink(env: Any) -> None:
-    """Leave room for two contacts, pairs and candidates: the next tick's call stops."""
-    physics = env.world.physics
-    st = physics._state
-    physics._state = st._replace(  # as a fresh world with that room would start
-        con_i=np.zeros((4, 2), np.int64), con_f=np.zeros((2, 13)),
-        pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy(),
-        scratch=np.zeros(2, np.int64),
-    )  # fmt: skip
 
 
 def _episodes(

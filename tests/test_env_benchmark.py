@@ -23,3 +23,14 @@ def test_benchmark_times_live_episodes_at_small_n() -> None:
     assert all(rate > 0 for rate in rates.values())
     fast = module.measure(2, ticks=60, substeps=1, physics="fast")
     assert set(fast) == {"dict", "batch"} and all(rate > 0 for rate in fast.values())
+
+
+def test_one_call_tick_benchmark_times_both_paths_at_small_n() -> None:
+    script = SCRIPT.parent / "one_call_tick.py"
+    spec = importlib.util.spec_from_file_location("one_call_tick", script)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    figures = module.measure(3, "division_of_labor", rounds=2, chunk=5)
+    assert figures["one_us"] > 0 and figures["separate_us"] > 0
+    assert figures["q1"] <= figures["ratio"] <= figures["q3"]

@@ -30,6 +30,7 @@ from numba import njit
 from swarm_decision_env import swarm_decision_v0
 from swarm_decision_env.baselines import make
 from swarm_decision_env.neighbors import neighbour_lists
+from swarm_decision_env.tick_kernels import within_sender_range
 
 # The kernels here are not cached: the script is loaded under two module names
 # (by its test and from the command line), and numba's cache cannot serve both.
@@ -54,28 +55,6 @@ def trajectory(n: int, comm_range: float, strategy: str, ticks: int) -> tuple[np
 
 
 @njit
-def _filter_rows(
-    pos: np.ndarray, radius: float, cand_ptr: np.ndarray, cand: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    # The candidates within radius, rows kept in order (so still sorted).
-    n = cand_ptr.shape[0] - 1
-    out_ptr = np.zeros(n + 1, np.int64)
-    out = np.empty(cand.shape[0], np.int64)
-    r2 = radius * radius
-    m = 0
-    for i in range(n):
-        for q in range(cand_ptr[i], cand_ptr[i + 1]):
-            j = cand[q]
-            ex = pos[j, 0] - pos[i, 0]
-            ey = pos[j, 1] - pos[i, 1]
-            if ex * ex + ey * ey <= r2:
-                out[m] = j
-                m += 1
-        out_ptr[i + 1] = m
-    return out_ptr, out[:m].copy()
-
-
-@njit
 def _max_move2(pos: np.ndarray, ref: np.ndarray) -> float:
     m = 0.0
     for i in range(pos.shape[0]):
@@ -92,6 +71,14 @@ def _grid_loop(traj: np.ndarray, radius: float, half: float) -> int:
         _, indices = neighbour_lists(traj[t], radius, half)
         total += indices.shape[0]
     return total
+
+
+@njit
+def _filter_rows(
+    pos: np.ndarray, radius: float, cand_ptr: np.ndarray, cand: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    # The candidates within radius, rows kept in order (the radio's own filter).
+    return within_sender_range(pos, np.full(pos.shape[0], radius), cand_ptr, cand)
 
 
 @njit

@@ -9,17 +9,24 @@ from __future__ import annotations
 
 import importlib.util
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "step_throughput.py"
 
 
-def test_benchmark_times_live_episodes_at_small_n() -> None:
-    spec = importlib.util.spec_from_file_location("step_throughput", SCRIPT)
+def _load(name: str) -> Any:
+    """Import the benchmark script ``benchmarks/<name>.py`` as a module."""
+    spec = importlib.util.spec_from_file_location(name, SCRIPT.parent / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
+    return module
+
+
+def test_benchmark_times_live_episodes_at_small_n() -> None:
+    module = _load("step_throughput")
     rates = module.measure(2, ticks=60, substeps=1, physics="pymunk")
     assert set(rates) == {"dict", "batch", "pymunk"}
     assert all(rate > 0 for rate in rates.values())
@@ -28,22 +35,14 @@ def test_benchmark_times_live_episodes_at_small_n() -> None:
 
 
 def test_one_call_tick_benchmark_times_both_paths_at_small_n() -> None:
-    script = SCRIPT.parent / "one_call_tick.py"
-    spec = importlib.util.spec_from_file_location("one_call_tick", script)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = _load("one_call_tick")
     figures = module.measure(3, "division_of_labor", rounds=2, chunk=5)
     assert figures["one_us"] > 0 and figures["separate_us"] > 0
     assert figures["q1"] <= figures["ratio"] <= figures["q3"]
 
 
 def test_the_verlet_list_benchmark_checks_its_lists_before_timing_them() -> None:
-    script = SCRIPT.parent / "radio_lists_verlet.py"
-    spec = importlib.util.spec_from_file_location("radio_lists_verlet", script)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = _load("radio_lists_verlet")
     traj, half = module.trajectory(12, 0.8, "honey_bee", ticks=30)
     assert traj.shape == (30, 12, 2)
     figures = module.measure(traj, 0.8, 0.1, half)

@@ -384,21 +384,10 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         if terminated or truncated:
             episode = self.task.summary(world)
             self.agents = []
-        readings = world.readings
-        batch = BatchStep(
+        batch = self._batch(
+            action.opinion, reward, terminated, truncated, world.readings.avoiding, episode,
             observations=fused.obs.copy(),
-            rewards=reward,
-            terminated=terminated,
-            truncated=truncated,
-            avoiding=readings.avoiding,
-            contact=readings.contact,
-            conflicts=world.replicas.conflicts.copy(),
-            opinion=np.asarray(action.opinion, np.int8).copy(),
-            zone=world.zones(),
-            position=world.positions.copy(),
-            heading=world.headings.copy(),
-            episode=episode,
-        )
+        )  # fmt: skip
         self._last = batch
         return batch
 
@@ -411,11 +400,13 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
     def _batch(
         self, opinions: np.ndarray, rewards: float, terminated: bool, truncated: bool,
         avoid: np.ndarray, episode: dict[str, Any] | None,
+        observations: np.ndarray | None = None,
     ) -> BatchStep:  # fmt: skip
+        # observations: already packed (the one-call tick), else packed here.
         assert self.world is not None
         world = self.world
         return BatchStep(
-            observations=self._observe(),
+            observations=self._observe() if observations is None else observations,
             rewards=float(rewards),
             terminated=terminated,
             truncated=truncated,

@@ -53,12 +53,36 @@ def _bin(
 
 
 @njit(cache=True)
+def _candidates(starts: np.ndarray, ncell: int) -> int:
+    # How many pairs _scan compares: an upper bound on the pairs it keeps.
+    u = 0
+    for c in range(ncell * ncell):
+        x0 = c % ncell
+        y0 = c // ncell
+        nc = starts[c + 1] - starts[c]
+        u += nc * (nc - 1) // 2
+        for dy in range(2):
+            y = y0 + dy
+            if y >= ncell:
+                continue
+            for dx in range(-1, 2):
+                if dy == 0 and dx <= 0:
+                    continue
+                x = x0 + dx
+                if 0 <= x < ncell:
+                    cc = y * ncell + x
+                    u += nc * (starts[cc + 1] - starts[cc])
+    return u
+
+
+@njit(cache=True)
 def _scan(
     pos: np.ndarray, r2: float, starts: np.ndarray, order: np.ndarray, ncell: int,
-    pa: np.ndarray, pb: np.ndarray, write: bool,
+    pa: np.ndarray, pb: np.ndarray,
 ) -> int:  # fmt: skip
     # Each unordered pair once: own cell (j after i) and 4 of the 8 adjacent cells.
-    # Run once to count (write=False) and once to fill: growing arrays in the loop is slow.
+    # pa and pb hold every candidate (_candidates), so one pass fills them: a
+    # first pass that only counted cost as much as this one.
     m = 0
     for c in range(ncell * ncell):
         x0 = c % ncell
@@ -84,9 +108,8 @@ def _scan(
                         ex = pos[j, 0] - xi
                         ey = pos[j, 1] - yi
                         if ex * ex + ey * ey <= r2:
-                            if write:
-                                pa[m] = i
-                                pb[m] = j
+                            pa[m] = i
+                            pb[m] = j
                             m += 1
     return m
 
@@ -94,13 +117,11 @@ def _scan(
 @njit(cache=True)
 def _pairs(pos: np.ndarray, radius: float, half: float) -> tuple[np.ndarray, np.ndarray]:
     _, _, starts, order, ncell = _bin(pos, half, max(radius, 1e-3))
-    r2 = radius * radius
-    none = np.empty(0, np.int64)
-    m = _scan(pos, r2, starts, order, ncell, none, none, False)
-    pa = np.empty(m, np.int64)
-    pb = np.empty(m, np.int64)
-    _scan(pos, r2, starts, order, ncell, pa, pb, True)
-    return pa, pb
+    u = _candidates(starts, ncell)
+    pa = np.empty(u, np.int64)
+    pb = np.empty(u, np.int64)
+    m = _scan(pos, radius * radius, starts, order, ncell, pa, pb)
+    return pa[:m], pb[:m]
 
 
 @njit(cache=True)

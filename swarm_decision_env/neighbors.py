@@ -81,8 +81,9 @@ def _scan(
     pa: np.ndarray, pb: np.ndarray,
 ) -> int:  # fmt: skip
     # Each unordered pair once: own cell (j after i) and 4 of the 8 adjacent cells.
-    # pa and pb hold every candidate (_candidates), so one pass fills them: a
-    # first pass that only counted cost as much as this one.
+    # pa and pb have room for every candidate (_candidates: a few times the
+    # pairs kept), so one pass fills them; a separate counting pass was about a
+    # fifth of neighbour_lists' time on recorded swarms.
     m = 0
     for c in range(ncell * ncell):
         x0 = c % ncell

@@ -136,10 +136,10 @@ class MapRecorder:
         zone = np.asarray(step.zone, np.int64)
         if self.tick == 0 and self._cell.size == 0:
             self._cell = cell
-            self._dwell = np.ones(cell.shape, np.int64)
+            self._dwell = np.ones_like(cell)  # int64, as the cells
             self._pos = np.array(step.position, np.float64)
             self._zone = zone
-            self._previous = np.full(zone.shape, -1, np.int64)
+            self._previous = np.full_like(zone, -1)  # int64, as the zones
             self._masks = self._subset_masks(step)
             return
         self.tick += 1

@@ -16,7 +16,7 @@ PIP_VERSION := 26.3.1
 TORCH_PIP_ARGS ?=
 PYTEST_WORKERS ?= 2
 
-.PHONY: setup setup-run setup-lint run test lint docs bench lock
+.PHONY: setup setup-run setup-lint run test lint lint-imports docs bench lock
 
 # The venv itself, with a current pip.
 $(PY):
@@ -54,6 +54,22 @@ run: setup-run
 lint: setup-lint
 	$(PY) -m ruff check .
 	$(PY) -m mypy
+	$(MAKE) --no-print-directory lint-imports
+
+# The layers contract of pyproject.toml. import-linter reads a package from one
+# folder, so it runs on the tree a wheel installs: the package folder with
+# baselines/ and training/ inside it (their .py files, copied).
+LINT_TREE := $(VENV)/lint-tree
+lint-imports: setup-lint
+	rm -rf $(LINT_TREE)
+	mkdir -p $(LINT_TREE)
+	find swarm_decision_env -name '*.py' -exec cp --parents {} $(LINT_TREE)/ \;
+	for d in baselines training; do \
+	  mkdir -p $(LINT_TREE)/swarm_decision_env/$$d; \
+	  (cd $$d && find . -name '*.py' -exec cp --parents {} $(abspath $(LINT_TREE))/swarm_decision_env/$$d/ \;); \
+	done
+	cd $(LINT_TREE) && PYTHONPATH=. $(abspath $(VENV))/bin/lint-imports --no-logo --no-cache \
+	  $(abspath pyproject.toml)
 
 docs: setup
 	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict --quiet --site-dir $(VENV)/site

@@ -12,7 +12,7 @@ from swarm_decision_env.baselines.honey_bee import HoneyBee
 from swarm_decision_env.baselines.policy import RandomPolicy, SwarmPolicy
 from swarm_decision_env.baselines.registry import make, names, register
 from swarm_decision_env.baselines.stigmergy import Stigmergy
-from swarm_decision_env.constants import STRATEGIES
+from swarm_decision_env.core.constants import STRATEGIES
 
 __all__ = [
     "STRATEGIES",

@@ -4,7 +4,7 @@
   [--max-cycles T] [--video out.gif|out.mp4]`` runs one episode and prints
   its metrics; with ``--video`` it also records the episode from the env's
   ``rgb_array`` render with a title, a clock, the opinion counts and a
-  legend (:mod:`swarm_decision_env.video`; GIF needs imageio and pygame, the
+  legend (:mod:`swarm_decision_env.env.video`; GIF needs imageio and pygame, the
   ``render`` extra; MP4 also imageio-ffmpeg).
 - ``swarm-decision compare [--seeds 3] [-n 20] [-r 0.8] [--workers 2]``
   evaluates the three strategies on one setting (Division of Labor on the
@@ -30,9 +30,9 @@ from typing import Any
 import numpy as np
 
 from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
-from swarm_decision_env.cli import add_command
-from swarm_decision_env.cli_values import parse_sets
-from swarm_decision_env.constants import STRATEGIES, STUDY_SIZES
+from swarm_decision_env.cli.main import add_command
+from swarm_decision_env.cli.values import parse_sets
+from swarm_decision_env.core.constants import STRATEGIES, STUDY_SIZES
 
 # The study's swarm sizes: Division of Labor uses multiples of 3 of about the same density.
 HB_SIZES = STUDY_SIZES["honey_bee"]
@@ -165,7 +165,7 @@ def _check_video_path(path: str) -> str | None:
 def run_command(args: argparse.Namespace) -> int:
     """Run one episode; print its metrics (and record a video if asked)."""
     from swarm_decision_env.baselines.evaluate import run_episode
-    from swarm_decision_env.env import SwarmDecisionEnv
+    from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
 
     error = None
     if args.seed < 0:
@@ -194,8 +194,8 @@ def run_command(args: argparse.Namespace) -> int:
     warm_up([(args.strategy, {}, kwargs)])  # compile or load the kernels, untimed
     recorder = None
     if args.video is not None:
-        from swarm_decision_env.names import display_name
-        from swarm_decision_env.video import VideoRecorder
+        from swarm_decision_env.core.names import display_name
+        from swarm_decision_env.env.video import VideoRecorder
 
         cfg = env.config
         recorder = VideoRecorder(
@@ -235,7 +235,7 @@ def compare_command(args: argparse.Namespace) -> int:
         return 2
     dol_n = args.dol_n if args.dol_n is not None else division_of_labor_size(args.n_robots)
     try:
-        from swarm_decision_env.config import EnvConfig
+        from swarm_decision_env.config.env_config import EnvConfig
 
         specs = [
             EpisodeSpec(

@@ -21,7 +21,7 @@ read; 0.0 while unknown), else the other zone.
 (a tie keeps the opinion; undecided until one aggregate is larger).
 (3) On that tick the robot drives its previous goal again (no ``goto``).
 
-Two bugs of the script are quirks (:mod:`swarm_decision_env.quirks`):
+Two bugs of the script are quirks (:mod:`swarm_decision_env.core.quirks`):
 ``first_put_zero=True``: the update is skipped while the sampler's replica
 does not know its own key yet, so a first put then writes 0.0 (the script's
 x stays 0 until the key is known); ``networker_tie_reset=True``: a networker
@@ -35,7 +35,6 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import kernels as K
 from swarm_decision_env.baselines.kernels import GO_TO_ZONE, NETWORK, division_of_labor_step
 from swarm_decision_env.baselines.zone_cycle import (
@@ -44,8 +43,9 @@ from swarm_decision_env.baselines.zone_cycle import (
     ZONE_NEST,
     ZoneCyclePolicy,
 )
-from swarm_decision_env.observation import ObservationLayout
-from swarm_decision_env.validation import check_bool, check_float, check_int
+from swarm_decision_env.core.validation import check_bool, check_float, check_int
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.spaces.observation import ObservationLayout
 
 
 class DivisionOfLabor(ZoneCyclePolicy):

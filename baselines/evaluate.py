@@ -14,15 +14,15 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from swarm_decision_env.baselines.policy import SwarmPolicy
-from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
-from swarm_decision_env.metrics import EpisodeMetrics
+from swarm_decision_env.env.parallel_env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.tasks.metrics import EpisodeMetrics
 
 
 @dataclass
 class EpisodeResult(EpisodeMetrics):
     """The outcome of one episode: the episode's :class:`EpisodeMetrics` and what ran it.
 
-    Every metric of :class:`~swarm_decision_env.metrics.EpisodeMetrics`
+    Every metric of :class:`~swarm_decision_env.tasks.metrics.EpisodeMetrics`
     (``converged``, ``consensus``, ``correct``, ``convergence_time_s``,
     ``collision_time_per_robot_s``, ``conflicts_per_robot``, ``ticks``,
     ``bytes_per_robot``) is an attribute, as the episode info holds it, plus:
@@ -33,7 +33,7 @@ class EpisodeResult(EpisodeMetrics):
         wall_time_s: Wall-clock seconds of the episode.
         env_kwargs: Every env keyword of the episode, defaults resolved.
         scenario: The scenario's measures (``episode["scenario"]``, see
-            :class:`swarm_decision_env.scenarios.ScenarioTask`), None without one.
+            :class:`swarm_decision_env.tasks.scenarios.ScenarioTask`), None without one.
     """
 
     policy: str

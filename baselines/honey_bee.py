@@ -29,7 +29,7 @@ from typing import Any
 
 from swarm_decision_env.baselines.kernels import MODE_HONEY_BEE
 from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
-from swarm_decision_env.validation import check_float
+from swarm_decision_env.core.validation import check_float
 
 
 class HoneyBee(TravelCyclePolicy):

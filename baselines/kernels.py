@@ -11,7 +11,7 @@ The kernels follow the study's Buzz scripts tick by tick (``docs/baselines.md``
 has the state tables). The motion calls are the scripts':
 
 - ``explore``: collision avoidance (the env's predicate, the same arithmetic
-  as :func:`swarm_decision_env.metrics.avoiding`, so a strategy's avoidance
+  as :func:`swarm_decision_env.world.sensing.avoidance.avoiding`, so a strategy's avoidance
   counter agrees with the env's ``avoiding`` info), else straight ahead;
 - ``follow(sign)``: collision avoidance, else phototaxis (sign +1) or
   antiphototaxis (-1) along the summed light vector when more than 2 light
@@ -35,7 +35,7 @@ from swarm_decision_env.baselines.primitives import (
     obstacle_row,
     taxis_row,
 )
-from swarm_decision_env.constants import KEY_A, KEY_B, ZONE_A, ZONE_B, ZONE_NEST
+from swarm_decision_env.core.constants import KEY_A, KEY_B, ZONE_A, ZONE_B, ZONE_NEST
 
 # Travel cycle (Honey Bee, Stigmergy) states.
 GO_TO_ZONE = 0

@@ -3,7 +3,7 @@
 The small engine behind ``swarm-decision compare`` and the benchmark tables:
 each :class:`EpisodeSpec` is one ``run_episode`` call; :func:`run_many` farms
 them out to ``workers`` processes through the package's one episode runner
-(:func:`swarm_decision_env.episode_runner.run_jobs`) and returns the results
+(:func:`swarm_decision_env.runners.episode_runner.run_jobs`) and returns the results
 in the order they finished. Before any timed episode the kernels are compiled
 or loaded once (:mod:`~swarm_decision_env.baselines.warmup`), so that the
 results' ``wall_time_s`` holds no compile time.
@@ -17,7 +17,7 @@ from typing import Any
 
 from swarm_decision_env.baselines.evaluate import EpisodeResult, run_episode
 from swarm_decision_env.baselines.warmup import distinct, warm_up, warm_worker
-from swarm_decision_env.episode_runner import run_jobs
+from swarm_decision_env.runners.episode_runner import run_jobs
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,7 @@ def run_many(
 ) -> list[tuple[EpisodeSpec, EpisodeResult]]:
     """Run every spec, ``workers`` at a time; return (spec, result) in the order they finished.
 
-    The pool is :func:`swarm_decision_env.episode_runner.run_jobs`, the one
+    The pool is :func:`swarm_decision_env.runners.episode_runner.run_jobs`, the one
     that ``sweep`` and ``train-compare`` use.
 
     Args:

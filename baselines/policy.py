@@ -6,7 +6,7 @@ the env, its config or its infos), then maps the observations of all robots
 to their actions. Two equivalent entry points:
 
 - :meth:`SwarmPolicy.act`: observations as one (N, D) array, rows in agent
-  order, to a :class:`~swarm_decision_env.actions.SwarmAction` (the fast path,
+  order, to a :class:`~swarm_decision_env.spaces.actions.SwarmAction` (the fast path,
   used with ``env.unwrapped.step_batch``);
 - :meth:`SwarmPolicy.predict`: Stable-Baselines3's signature on PettingZoo
   dicts, ``predict(observation, state=None, episode_start=None,
@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.spaces.observation import ObservationLayout
 
 
 def robot_ids(agents: Sequence[str]) -> np.ndarray:

@@ -8,7 +8,7 @@ They are the study's behaviours (its Approach section; docs/baselines.md,
   of reading * (cos a, sin a); a robot drives its behaviour's goal only while
   that vector is shorter than 0.10 and within +-7.5 deg of straight ahead,
   otherwise it steers along minus the obstacle vector at full speed. The
-  predicate is the env's own (:func:`swarm_decision_env.metrics.avoiding`),
+  predicate is the env's own (:func:`swarm_decision_env.world.sensing.avoidance.avoiding`),
   so a strategy's avoidance counter and the env's ``avoiding`` info agree.
 - Phototaxis (PT) / antiphototaxis (!PT): steer along (against) the summed
   light vector when more than 2 light sensors read non-zero, otherwise keep
@@ -27,9 +27,9 @@ import math
 import numpy as np
 from numba import njit
 
-from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
-from swarm_decision_env.observation import ObservationLayout
-from swarm_decision_env.sensors import SENSOR_ANGLES
+from swarm_decision_env.spaces.observation import ObservationLayout
+from swarm_decision_env.world.sensing.avoidance import AVOID_ANGLE, AVOID_LENGTH
+from swarm_decision_env.world.sensing.sensors import SENSOR_ANGLES
 
 _COS = np.cos(SENSOR_ANGLES)
 _SIN = np.sin(SENSOR_ANGLES)
@@ -48,7 +48,7 @@ def obstacle_row(
 ) -> tuple[bool, float, float]:
     """Avoidance predicate and obstacle vector of one robot's 8 proximity readings.
 
-    The env's predicate (:func:`swarm_decision_env.metrics.avoiding`) in the same
+    The env's predicate (:func:`swarm_decision_env.world.sensing.avoidance.avoiding`) in the same
     arithmetic, so the flags agree bit for bit at the default thresholds.
 
     Returns:

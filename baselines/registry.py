@@ -18,7 +18,7 @@ from swarm_decision_env.baselines.division_of_labor import DivisionOfLabor
 from swarm_decision_env.baselines.honey_bee import HoneyBee
 from swarm_decision_env.baselines.policy import RandomPolicy, SwarmPolicy
 from swarm_decision_env.baselines.stigmergy import Stigmergy
-from swarm_decision_env.quirks import POLICY_QUIRKS
+from swarm_decision_env.core.quirks import POLICY_QUIRKS
 
 _REGISTRY: dict[str, Callable[..., SwarmPolicy]] = {
     "random": RandomPolicy,

@@ -26,7 +26,7 @@ from typing import Any
 
 from swarm_decision_env.baselines.kernels import MODE_STIGMERGY
 from swarm_decision_env.baselines.travel_cycle import TravelCyclePolicy
-from swarm_decision_env.validation import check_bool, check_float, check_int
+from swarm_decision_env.core.validation import check_bool, check_float, check_int
 
 
 class Stigmergy(TravelCyclePolicy):

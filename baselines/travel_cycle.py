@@ -26,7 +26,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import kernels as K
 from swarm_decision_env.baselines.kernels import (
     GO_TO_ZONE,
@@ -37,7 +36,8 @@ from swarm_decision_env.baselines.kernels import (
     travel_cycle_step,
 )
 from swarm_decision_env.baselines.zone_cycle import ZONE_A, ZONE_B, ZoneCyclePolicy
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.spaces.observation import ObservationLayout
 
 __all__ = ["GO_TO_ZONE", "RETURN", "SAMPLE", "WAIT", "TravelCyclePolicy"]
 

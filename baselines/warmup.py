@@ -1,7 +1,7 @@
 """Compile (or load) the numba kernels before anything is timed.
 
 The first run of a checkout compiles every kernel (about 30 s); later runs
-load them from the cache (:mod:`swarm_decision_env.jit_cache`). Either way
+load them from the cache (:mod:`swarm_decision_env.core.jit_cache`). Either way
 the first episode in a process would pay for it, and its ``wall_time_s``
 would say so. :func:`warm_up` runs a few ticks of each distinct setting
 first, saying so on stderr when the kernels are not cached yet, so that the
@@ -14,7 +14,7 @@ import json
 from collections.abc import Iterable, Mapping
 from typing import Any, TextIO
 
-from swarm_decision_env import jit_cache
+from swarm_decision_env.core import jit_cache
 
 WARMUP_TICKS = 20
 # Keywords that change values, never the kernels compiled: one warm-up covers them all.

@@ -22,13 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import kernels as K
 from swarm_decision_env.baselines.policy import SwarmPolicy
-from swarm_decision_env.constants import KEY_A, KEY_B, ZONE_A, ZONE_B, ZONE_NEST  # noqa: F401 - re-exported
-from swarm_decision_env.metrics import AVOID_ANGLE, AVOID_LENGTH
-from swarm_decision_env.observation import ObservationLayout
-from swarm_decision_env.validation import check_float, check_int
+from swarm_decision_env.core.constants import KEY_A, KEY_B, ZONE_A, ZONE_B, ZONE_NEST  # noqa: F401 - re-exported
+from swarm_decision_env.core.validation import check_float, check_int
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.spaces.observation import ObservationLayout
+from swarm_decision_env.world.sensing.avoidance import AVOID_ANGLE, AVOID_LENGTH
 
 
 @dataclass(frozen=True)

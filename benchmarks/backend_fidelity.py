@@ -10,7 +10,7 @@ the episode limit for convergence time; the number of such runs is listed.
 
 The two backends simulate the same model but solve a jam's contacts in another
 order, so one seed's trajectories part after the first multi-contact jam (see
-``swarm_decision_env/physics_fast.py``): the comparison is statistical, over
+``swarm_decision_env/world/physics/fast.py``): the comparison is statistical, over
 seeds, as for ``benchmarks/substep_fidelity.py``.
 
 Usage: ``python benchmarks/backend_fidelity.py [--seeds 10] [--first-seed 0]
@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
-from swarm_decision_env.constants import STRATEGIES
+from swarm_decision_env.core.constants import STRATEGIES
 
 BACKENDS = ("pymunk", "fast")
 METRICS = {

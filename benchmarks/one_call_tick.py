@@ -1,8 +1,8 @@
 """The one-call tick against the tick of separate calls, alternating in one process.
 
 On the fast backend ``step_validated`` runs a world's whole tick in one
-compiled call (:class:`swarm_decision_env.group_tick.EnvTick`) where
-``group_tick.supports`` the env; with ``env._fused_tick_allowed = False`` the
+compiled call (:class:`swarm_decision_env.batched.group_tick.EnvTick`) where
+``group_tick.supports`` the env; with ``env._fused = False`` after the reset the
 same env steps through ``World.step`` and ``DecisionTask.end_tick`` (bit for
 bit the same results, ``tests/test_group_tick.py``). Two envs, one per path,
 each with a strategy in the loop through ``step_batch`` (opinions held
@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from swarm_decision_env.baselines import make
-from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.env.parallel_env import BatchStep, SwarmDecisionEnv
 
 
 class _Run:
@@ -34,10 +34,11 @@ class _Run:
 
     def __init__(self, n: int, strategy: str, one_call: bool) -> None:
         self.env = SwarmDecisionEnv(n_robots=n, physics="fast", max_cycles=10**7)
-        self.env._fused_tick_allowed = one_call
         self.policy: Any = make(strategy)
         self.policy.reset(self.env.possible_agents, self.env.layout, seed=0)
         self.batch: BatchStep = self.env.reset_batch(seed=0)
+        if not one_call:  # the episode's tick through separate calls (it never resets here)
+            self.env._fused = False
 
     def ticks(self, count: int) -> float:
         """Step ``count`` ticks; return their CPU seconds."""

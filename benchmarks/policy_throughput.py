@@ -20,9 +20,9 @@ import time
 
 import numpy as np
 
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import STRATEGIES, RandomPolicy, make
-from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
+from swarm_decision_env.spaces.actions import SwarmAction
 
 
 def mixed(action: SwarmAction) -> SwarmAction:

@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
-from swarm_decision_env.quirks import study_quirks
+from swarm_decision_env.core.quirks import study_quirks
 
 HERE = Path(__file__).resolve().parent / "reference"
 TABLES = {

@@ -52,10 +52,10 @@ import numpy as np
 
 from swarm_decision_env import SwarmAction, swarm_decision_v0
 from swarm_decision_env.baselines import make
-from swarm_decision_env.cli_values import parse_sets
-from swarm_decision_env.env import SwarmDecisionEnv
-from swarm_decision_env.physics import SwarmPhysics
-from swarm_decision_env.world import make_physics
+from swarm_decision_env.cli.values import parse_sets
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
+from swarm_decision_env.world.physics.backends import make_physics
+from swarm_decision_env.world.physics.pymunk_backend import SwarmPhysics
 
 BACKENDS = ("pymunk", "fast")
 STRATEGIES = ("honey_bee", "stigmergy", "division_of_labor")

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from swarm_decision_env.baselines import run_episode
-from swarm_decision_env.constants import STRATEGIES
+from swarm_decision_env.core.constants import STRATEGIES
 
 METRICS = ("convergence_time_s", "collision_time_per_robot_s", "conflicts_per_robot")
 

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
 from swarm_decision_env.training.config import TrainConfig
 from swarm_decision_env.training.features import FeatureTracker
 from swarm_decision_env.training.modes import Controller

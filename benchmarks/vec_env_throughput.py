@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.vector import SwarmVectorEnv
+from swarm_decision_env.vector.vector_env import SwarmVectorEnv
 
 ENVS = ("vector", "training")
 

@@ -23,10 +23,10 @@ from pettingzoo.utils import wrappers
 from pettingzoo.utils.conversions import parallel_to_aec
 from pettingzoo.utils.env import AECEnv
 
-from swarm_decision_env.config import EnvConfig
-from swarm_decision_env.env import SwarmDecisionEnv
-from swarm_decision_env.validation import check_int
-from swarm_decision_env.vector import SwarmVectorEnv
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.core.validation import check_int
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
+from swarm_decision_env.vector.vector_env import SwarmVectorEnv
 
 
 def parallel_env(**kwargs: Any) -> SwarmDecisionEnv:
@@ -42,7 +42,7 @@ def vector_env(copies: int = 1, workers: int = 1, **kwargs: Any) -> SwarmVectorE
         workers: Processes the copies run in (1: this process).
         **kwargs: Every other ``EnvConfig`` field, shared by the copies.
 
-    See :class:`swarm_decision_env.vector.SwarmVectorEnv` (copies of
+    See :class:`swarm_decision_env.vector.vector_env.SwarmVectorEnv` (copies of
     different sizes, seeding, auto-reset, infos).
     """
     check_int("copies", copies, 1)

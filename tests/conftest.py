@@ -4,7 +4,7 @@ Most behaviour tests need robots standing at known places, which the env's
 random nest placement never gives. The ``placed_env`` fixture builds an env
 and resets it with ``options={"positions": ..., "headings": ...}``, the
 public way to start from given poses; :func:`place` moves the robots of a
-running episode (:meth:`swarm_decision_env.world.World.move_robots`). Robots
+running episode (:meth:`swarm_decision_env.world.simulator.World.move_robots`). Robots
 given zero move actions (:func:`idle`) then stay exactly where they were
 put: the control bodies get zero velocity and the joints have no bias to
 correct.
@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
+from swarm_decision_env.spaces.actions import SwarmAction
 
 
 def place(

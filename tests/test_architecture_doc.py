@@ -24,3 +24,39 @@ def test_architecture_doc_lists_every_module() -> None:
     text = (ROOT / "docs" / "architecture.md").read_text()
     listed = set(re.findall(r"^\| `([^`]+)` \|", text, re.MULTILINE))
     assert listed == _modules()
+
+
+def _contract_layers(contract_id: str) -> list[str]:
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]
+    (contract,) = [c for c in config["contracts"] if c["id"] == contract_id]
+    return [" | ".join(part.strip() for part in layer.split("|")) for layer in contract["layers"]]
+
+
+def _doc_layers(marker: str) -> list[str]:
+    text = (ROOT / "docs" / "architecture.md").read_text()
+    block = re.search(rf"<!-- {marker}: .*? -->\n```text\n(.*?)```", text, re.DOTALL)
+    assert block, f"docs/architecture.md has no {marker!r} block"
+    return [line.strip() for line in block.group(1).splitlines() if line.strip()]
+
+
+def test_architecture_doc_shows_the_layers_of_the_import_contract() -> None:
+    assert _doc_layers("layers") == _contract_layers("package-layers")
+    assert _doc_layers("world layers") == _contract_layers("world-layers")
+
+
+def test_the_import_contract_covers_every_subpackage() -> None:
+    layers = {name.strip() for layer in _contract_layers("package-layers")
+              for name in layer.split("|")}  # fmt: skip
+    children = {p.stem for p in (ROOT / "swarm_decision_env").iterdir()
+                if (p / "__init__.py").exists() or (p.suffix == ".py" and p.stem != "__init__")}
+    assert layers == children | {"baselines", "training"}
+    world_layers = _contract_layers("world-layers")
+    world = {name.strip() for layer in world_layers for name in layer.split("|")}
+    assert world == {p.stem for p in (ROOT / "swarm_decision_env" / "world").iterdir()
+                     if p.stem != "__init__" and (p.suffix == ".py" or p.is_dir())
+                     and p.name != "__pycache__"}  # fmt: skip

@@ -16,7 +16,6 @@ import numpy as np
 import pytest
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import (
     STRATEGIES,
     DivisionOfLabor,
@@ -27,8 +26,9 @@ from swarm_decision_env.baselines import (
     names,
     run_episode,
 )
-from swarm_decision_env.env import SwarmDecisionEnv
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.spaces.observation import ObservationLayout
 
 SIZE = {"honey_bee": 20, "stigmergy": 20, "division_of_labor": 24}
 ACTION_FIELDS = ("move", "broadcast", "belief", "put", "put_value", "get", "opinion")
@@ -232,9 +232,9 @@ class NoConsensus(Spy):
 
 
 def _holds_env_state(value: Any, depth: int = 0) -> bool:
-    from swarm_decision_env.config import EnvConfig
-    from swarm_decision_env.env import BatchStep
-    from swarm_decision_env.world import World
+    from swarm_decision_env.config.env_config import EnvConfig
+    from swarm_decision_env.env.parallel_env import BatchStep
+    from swarm_decision_env.world.simulator import World
 
     if isinstance(value, SwarmDecisionEnv | World | EnvConfig | BatchStep):
         return True

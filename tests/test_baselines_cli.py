@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from swarm_decision_env.baselines.commands import division_of_labor_size
-from swarm_decision_env.cli import main
+from swarm_decision_env.cli.main import main
 
 
 def test_run_prints_the_metrics(capsys: pytest.CaptureFixture[str]) -> None:
@@ -128,8 +128,8 @@ def test_run_many_cancels_the_episodes_not_started_when_one_raises(
     import time
     from concurrent.futures import ThreadPoolExecutor
 
-    from swarm_decision_env import episode_runner
     from swarm_decision_env.baselines import parallel
+    from swarm_decision_env.runners import episode_runner
 
     calls: list[int] = []
     lock = threading.Lock()

@@ -9,8 +9,8 @@ import sys
 
 import pytest
 
-from swarm_decision_env.cli import MODULE_EXTRAS, build_parser, main
-from swarm_decision_env.cli_values import parse_sets, parse_value
+from swarm_decision_env.cli.main import MODULE_EXTRAS, build_parser, main
+from swarm_decision_env.cli.values import parse_sets, parse_value
 
 COMMANDS = ["run", "compare", "sweep", "plot", "report", "train", "train-compare"]
 # Run the command line with every extra's modules made unimportable.
@@ -23,7 +23,7 @@ class Block(importlib.abc.MetaPathFinder):
             raise ModuleNotFoundError(f"No module named {{name!r}}", name=name)
         return None
 sys.meta_path.insert(0, Block())
-from swarm_decision_env.cli import main
+from swarm_decision_env.cli.main import main
 sys.exit(main(sys.argv[1:]))
 """
 

@@ -32,7 +32,7 @@ from pettingzoo.test import (
 )
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
 
 SIZES = [2, 20, 150]
 RANGES = [0.4, 1.2]

@@ -11,8 +11,6 @@ import importlib.util
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "step_throughput.py"
 
 
@@ -39,17 +37,3 @@ def test_one_call_tick_benchmark_times_both_paths_at_small_n() -> None:
     figures = module.measure(3, "division_of_labor", rounds=2, chunk=5)
     assert figures["one_us"] > 0 and figures["separate_us"] > 0
     assert figures["q1"] <= figures["ratio"] <= figures["q3"]
-
-
-def test_the_verlet_list_benchmark_checks_its_lists_before_timing_them() -> None:
-    module = _load("radio_lists_verlet")
-    traj, half = module.trajectory(12, 0.8, "honey_bee", ticks=30)
-    assert traj.shape == (30, 12, 2)
-    figures = module.measure(traj, 0.8, 0.1, half)
-    assert figures["grid_us"] > 0 and figures["verlet_us"] > 0
-    assert 1 <= figures["builds"] <= 31
-    # Not vacuous: candidates left stale (no margin, no rebuild) miss pairs of the last tick.
-    cand_ptr, cand = module.neighbour_lists(traj[0], 0.8, half)
-    grid = module.neighbour_lists(traj[-1], 0.8, half)
-    stale = module._filter_rows(traj[-1], 0.8, cand_ptr, cand)
-    assert not np.array_equal(grid[1], stale[1])

@@ -16,9 +16,9 @@ import pytest
 from numba import njit
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.config import ROBOT_RADIUS
-from swarm_decision_env.placement import nest_capacity
+from swarm_decision_env.config.env_config import ROBOT_RADIUS
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.world.placement import nest_capacity
 
 CAPACITY = nest_capacity(4.0)
 
@@ -274,7 +274,7 @@ def test_huge_finite_actions_are_clipped_not_rejected() -> None:
 
 
 def _Config(**kwargs):  # noqa: N802 - reads as the class it builds
-    from swarm_decision_env.config import EnvConfig
+    from swarm_decision_env.config.env_config import EnvConfig
 
     return EnvConfig(**kwargs)
 
@@ -307,7 +307,7 @@ def test_keep_local_quirk_needs_a_built_in_conflict_handler() -> None:
 
 
 def test_profiles_and_explicit_quirks_resolve() -> None:
-    from swarm_decision_env.quirks import QUIRKS, study_quirks
+    from swarm_decision_env.core.quirks import QUIRKS, study_quirks
 
     assert _Config().active_quirks == frozenset()
     assert _Config(profile="study").active_quirks == frozenset(QUIRKS)

@@ -17,10 +17,11 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-from swarm_decision_env import actions, observation, swarm_decision_v0
-from swarm_decision_env.config import EnvConfig
-from swarm_decision_env.env import SwarmDecisionEnv
-from swarm_decision_env.metrics import EpisodeMetrics
+from swarm_decision_env import swarm_decision_v0
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
+from swarm_decision_env.spaces import actions, observation
+from swarm_decision_env.tasks.metrics import EpisodeMetrics
 
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "environment.md"
 
@@ -196,7 +197,7 @@ def tables(text: str, *header: str) -> list[list[list[str]]]:
 @pytest.mark.parametrize("source", ["state.py", "docs/environment.md"])
 @pytest.mark.parametrize("keys", [pytest.param(k, id=f"K{k}") for k in (1, 2, 3)])
 def test_state_tables_match_the_state_layout(source: str, keys: int) -> None:
-    from swarm_decision_env import state
+    from swarm_decision_env.spaces import state
 
     if source == "state.py":
         found = tables(state.__doc__ or "", "field", "size", "meaning", "low", "high")

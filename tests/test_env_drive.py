@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from conftest import idle
 
-from swarm_decision_env.drive import HARD_TURN, NO_TURN, SOFT_TURN, wheel_speeds
+from swarm_decision_env.world.drive import HARD_TURN, NO_TURN, SOFT_TURN, wheel_speeds
 
 V = 0.5  # max speed
 
@@ -118,8 +118,8 @@ def test_idle_robots_do_not_move(placed_env) -> None:
 
 def test_drive_command_equals_wheel_speeds_then_body_velocity() -> None:
     """The world's one-call drive gives the two-step conversion's values bit for bit."""
-    from swarm_decision_env.constants import WHEEL_DISTANCE
-    from swarm_decision_env.drive import body_velocity, drive_command
+    from swarm_decision_env.core.constants import WHEEL_DISTANCE
+    from swarm_decision_env.world.drive import body_velocity, drive_command
 
     rng = np.random.default_rng(2)
     move = rng.uniform(-1.0, 1.0, (400, 2))

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.arena import ZONE_NAMES
+from swarm_decision_env.world.arena import ZONE_NAMES
 
 EPISODE_KEYS = {
     "converged",

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.config import EnvConfig, keyword_names
+from swarm_decision_env.config.env_config import EnvConfig, keyword_names
+from swarm_decision_env.spaces.actions import SwarmAction
 
 
 def _env(n: int = 3, **kwargs):

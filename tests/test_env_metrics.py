@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from conftest import idle
 
-from swarm_decision_env.config import ROBOT_RADIUS
-from swarm_decision_env.metrics import avoiding, obstacle_vector
+from swarm_decision_env.config.env_config import ROBOT_RADIUS
+from swarm_decision_env.world.sensing.avoidance import avoiding, obstacle_vector
 
 
 def _readings(**by_sensor: float) -> np.ndarray:

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.neighbors import neighbour_lists
-from swarm_decision_env.radio import TAG_A
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.world.comms.radio import TAG_A
+from swarm_decision_env.world.neighbors import neighbour_lists
 
 HALF = 2.0
 

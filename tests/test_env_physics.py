@@ -28,9 +28,9 @@ import pytest
 from numba import njit
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.config import ROBOT_RADIUS
-from swarm_decision_env.env import BatchStep
+from swarm_decision_env.config.env_config import ROBOT_RADIUS
+from swarm_decision_env.env.parallel_env import BatchStep
+from swarm_decision_env.spaces.actions import SwarmAction
 
 N = 150
 TICKS = 60_000
@@ -127,7 +127,7 @@ def test_contact_constants_are_the_khepera_and_arena_models() -> None:
     walls: static boxes 0.05 m thick centred on +-half, friction 0.1, elasticity 0."""
     import pymunk
 
-    from swarm_decision_env.physics import SwarmPhysics
+    from swarm_decision_env.world.physics.pymunk_backend import SwarmPhysics
 
     phys = SwarmPhysics(np.zeros((1, 2)), np.zeros(1), 2.0, 10)
     robots = [b for b in phys.space.bodies if b.body_type == pymunk.Body.DYNAMIC]

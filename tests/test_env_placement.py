@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.arena import ZONE_NEST
-from swarm_decision_env.config import ROBOT_RADIUS
+from swarm_decision_env.config.env_config import ROBOT_RADIUS
+from swarm_decision_env.world.arena import ZONE_NEST
 
 BOX = (1.9, 0.9)  # the study: x in [-1.9, 1.9], y in [-0.9, 0.9]
 

@@ -16,8 +16,8 @@ import pytest
 from conftest import idle, place
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.radio import BROADCAST_BYTES, STIGMERGY_BYTES, TAG_A, TAG_B
-from swarm_decision_env.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY
+from swarm_decision_env.world.comms.radio import BROADCAST_BYTES, STIGMERGY_BYTES, TAG_A, TAG_B
+from swarm_decision_env.world.comms.stigmergy import MSG_NONE, MSG_PUT, MSG_QUERY
 
 RANGES = [pytest.param(r, id=f"R{r}") for r in (0.4, 0.8, 1.2)]
 

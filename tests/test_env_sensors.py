@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from conftest import idle, place
 
-from swarm_decision_env.arena import GREY, ZONE_A, ZONE_B, ZONE_NEST
-from swarm_decision_env.config import ROBOT_RADIUS
-from swarm_decision_env.sensors import proximity_and_contact
+from swarm_decision_env.config.env_config import ROBOT_RADIUS
+from swarm_decision_env.world.arena import GREY, ZONE_A, ZONE_B, ZONE_NEST
+from swarm_decision_env.world.sensing.sensors import proximity_and_contact
 
 R = ROBOT_RADIUS
 HALF = 2.0
@@ -137,7 +137,7 @@ def test_sensor_facing_the_light_reads_highest(placed_env, where, k: int) -> Non
 
 
 def _lit_sensors(bearing_deg: float, index_quirk: bool) -> int:
-    from swarm_decision_env.sensors import light_readings
+    from swarm_decision_env.world.sensing.sensors import light_readings
 
     # The light far east of a lone robot at the origin; the robot turned so that the
     # light is ``bearing_deg`` off its straight ahead (counter-clockwise).
@@ -329,8 +329,8 @@ def test_tile_floor_reads_grey_exactly_in_the_nest(tile_size: float) -> None:
 
 
 def test_beacons_scale_with_the_arena() -> None:
-    from swarm_decision_env.arena import Arena
-    from swarm_decision_env.config import EnvConfig
+    from swarm_decision_env.config.env_config import EnvConfig
+    from swarm_decision_env.world.arena import Arena
 
     study = Arena.from_config(EnvConfig())
     big = Arena.from_config(EnvConfig(arena_size=8.0))
@@ -344,7 +344,11 @@ def test_beacons_scale_with_the_arena() -> None:
 def test_fused_ground_beacon_zone_kernel_equals_the_separate_reads(floor: str) -> None:
     """The world's one-pass kernel gives what Floor.read, beacon_heard and zone_of give."""
     from swarm_decision_env import swarm_decision_v0
-    from swarm_decision_env.sensors import beacon_heard, ground_beacon_zone_kernel, ground_points
+    from swarm_decision_env.world.sensing.sensors import (
+        beacon_heard,
+        ground_beacon_zone_kernel,
+        ground_points,
+    )
 
     env = swarm_decision_v0.parallel_env(n_robots=2, floor=floor, rho_a=0.7, rho_b=0.3)
     env.reset(seed=1)

@@ -14,7 +14,7 @@ import pytest
 from conftest import idle, place
 from numba import njit
 
-from swarm_decision_env.stigmergy import MSG_NONE
+from swarm_decision_env.world.comms.stigmergy import MSG_NONE
 
 
 def chain(n: int, spacing: float) -> list[tuple[float, float]]:

@@ -7,8 +7,8 @@ import pandas as pd
 import pytest
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines import run_episode
+from swarm_decision_env.spaces.actions import SwarmAction
 
 
 def _declare(env, opinion: int):

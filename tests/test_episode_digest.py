@@ -23,8 +23,8 @@ import pytest
 
 from swarm_decision_env import swarm_decision_v0
 from swarm_decision_env.baselines import run_episode
-from swarm_decision_env.env import BatchStep
-from swarm_decision_env.scenario_config import SCENARIO_DEFAULTS
+from swarm_decision_env.config.scenario_config import SCENARIO_DEFAULTS
+from swarm_decision_env.env.parallel_env import BatchStep
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_env_determinism import _canon, random_actions  # noqa: E402

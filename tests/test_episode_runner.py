@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from swarm_decision_env.episode_runner import JobError, run_jobs
+from swarm_decision_env.runners.episode_runner import JobError, run_jobs
 
 
 def square_or_fail(x: int) -> int:

@@ -20,8 +20,8 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from swarm_decision_env import swarm_decision_v0  # noqa: E402
-from swarm_decision_env.actions import ACTION_KEYS, SwarmAction  # noqa: E402
-from swarm_decision_env.config import EnvConfig, keyword_names  # noqa: E402
+from swarm_decision_env.config.env_config import EnvConfig, keyword_names  # noqa: E402
+from swarm_decision_env.spaces.actions import ACTION_KEYS, SwarmAction  # noqa: E402
 from swarm_decision_env.study.spec import SpecError, SweepSpec, spec_from_dict  # noqa: E402
 
 settings.register_profile(

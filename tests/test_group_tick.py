@@ -1,10 +1,10 @@
 """The one-call ticks (a group of copies, or one env) are the tick made of many calls.
 
 ``SwarmVectorEnv`` steps a group's copies through
-:class:`swarm_decision_env.group_tick.GroupTick` when every copy allows it,
+:class:`swarm_decision_env.batched.group_tick.GroupTick` when every copy allows it,
 and through each env's ``step_validated`` otherwise; a single env's
 ``step_validated`` runs its tick through
-:class:`swarm_decision_env.group_tick.EnvTick` where it can. Each must give
+:class:`swarm_decision_env.batched.group_tick.EnvTick` where it can. Each must give
 the same observations, rewards, flags, per-robot infos and episode ends as
 the tick of separate calls (``World.step`` and ``DecisionTask.end_tick``),
 bit for bit, across resets, in both auto-reset modes and for every world the
@@ -14,17 +14,18 @@ one-call tick takes.
 from __future__ import annotations
 
 from typing import Any
+from unittest import mock
 
 import numpy as np
 import pytest
 
-import swarm_decision_env.env as env_module
-import swarm_decision_env.vector as vector
+import swarm_decision_env.env.parallel_env as env_module
+import swarm_decision_env.vector.vector_env as vector
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.group_tick import supports
-from swarm_decision_env.stigmergy import keep_larger_value
-from swarm_decision_env.vector import SwarmVectorEnv
+from swarm_decision_env.batched.group_tick import supports
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.vector.vector_env import SwarmVectorEnv
+from swarm_decision_env.world.comms.stigmergy import keep_larger_value
 
 
 def _local_group(venv: SwarmVectorEnv) -> Any:
@@ -89,8 +90,8 @@ SIZES = {"edges": [1, 3, 2]}
 def _shrink(env: Any) -> None:
     """Leave room for two contacts, pairs and candidates: the next tick's call stops."""
     physics = env.world.physics
-    st = physics._state
-    physics._state = st._replace(  # as a fresh world with that room would start
+    st = physics.state
+    physics.state = st._replace(  # as a fresh world with that room would start
         con_i=np.zeros((4, 2), np.int64), con_f=np.zeros((2, 13)),
         pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy(),
         scratch=np.zeros(2, np.int64),
@@ -126,7 +127,7 @@ def test_a_physics_buffer_that_runs_out_mid_step_is_grown(
             action = venv.action_space.sample()
             action["opinion"] = np.where(action["opinion"] == 2, 1, action["opinion"])
             got.append(venv.step(action))
-        grown = copies.envs[0].world.physics._state
+        grown = copies.envs[0].world.physics.state
         assert min(grown.con_i.shape[1], grown.pair_i.shape[1], grown.scratch.shape[0]) > 2
     finally:
         venv.close()
@@ -157,7 +158,18 @@ def _episodes(
     Returns them and the env.
     """
     env = swarm_decision_v0.parallel_env(n_robots=n, **kwargs).unwrapped
-    env._fused_tick_allowed = fused
+    # Separate calls: the env never finds the one-call tick supported.
+    with mock.patch.object(env_module, "supports", env_module.supports if fused else _never):
+        return _run_episodes(env, fused, ticks, n, move_at, shrink)
+
+
+def _never(env: Any) -> bool:
+    return False
+
+
+def _run_episodes(
+    env: Any, fused: bool, ticks: int, n: int, move_at: int | None, shrink: bool
+) -> tuple[list[Any], Any]:
     rng = np.random.default_rng(3)
     out: list[Any] = [env.reset_batch(seed=11).observations]
     if shrink:
@@ -203,7 +215,7 @@ def test_one_env_s_one_call_tick_grows_a_physics_buffer_that_runs_out() -> None:
     plain, _ = _episodes(kwargs, False, 80, 20)
     fused, env = _episodes(kwargs, True, 80, 20, shrink=True)
     _assert_same(fused, plain)
-    grown = env.world.physics._state
+    grown = env.world.physics.state
     assert min(grown.con_i.shape[1], grown.pair_i.shape[1]) > 2  # both ran out, mid-tick
 
 

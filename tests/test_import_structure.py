@@ -94,13 +94,20 @@ def test_the_codes_and_constants_are_defined_once() -> None:
             owners.setdefault(match.group(1), []).append(name)
         if re.search(r"class \w+\((enum\.)?IntEnum\)", text):
             owners.setdefault("IntEnum", []).append(name)
-    constants = "swarm_decision_env.constants"
+    constants = "swarm_decision_env.core.constants"
     assert all(where == [constants] for where in owners.values()), owners
     assert {"ZONE_A", "OPINION_A", "TAG_A", "KEY_A", "ROBOT_RADIUS", "IntEnum"} <= set(owners)
 
 
 def test_zone_and_opinion_map_onto_each_other() -> None:
-    from swarm_decision_env.constants import Opinion, Zone, key_of, opinion_of, other_site, zone_of
+    from swarm_decision_env.core.constants import (
+        Opinion,
+        Zone,
+        key_of,
+        opinion_of,
+        other_site,
+        zone_of,
+    )
 
     assert [opinion_of(z) for z in Zone] == [Opinion.UNDECIDED, Opinion.A, Opinion.B]
     assert [zone_of(o) for o in Opinion] == [Zone.NEST, Zone.A, Zone.B]

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from swarm_decision_env import jit_cache
+from swarm_decision_env.core import jit_cache
 
 
 def test_the_package_points_numba_at_its_digest_folder() -> None:
@@ -29,8 +29,13 @@ def test_the_digest_follows_the_sources(tmp_path: Path, monkeypatch: pytest.Monk
     (tmp_path / "a.py").write_text("X = 2\n")
     second = jit_cache.source_digest()
     assert second != first
-    (tmp_path / "cli.py").write_text("# the command line: no kernel reads it\n")
+    (tmp_path / "cli").mkdir()
+    (tmp_path / "cli" / "main.py").write_text("# the command line: no kernel reads it\n")
+    (tmp_path / "env").mkdir()
+    (tmp_path / "env" / "video.py").write_text("# presentation\n")
     assert jit_cache.source_digest() == second
+    (tmp_path / "env" / "parallel_env.py").write_text("Y = 1\n")
+    assert jit_cache.source_digest() != second
 
 
 def test_notice_only_when_nothing_is_cached(

@@ -28,16 +28,16 @@ import pytest
 
 from swarm_decision_env import swarm_decision_v0
 from swarm_decision_env.baselines import run_episode
-from swarm_decision_env.config import ROBOT_RADIUS, WHEEL_DISTANCE, EnvConfig
-from swarm_decision_env.drive import body_velocity
-from swarm_decision_env.physics import SOLVER_ITERATIONS, SwarmPhysics
-from swarm_decision_env.physics_fast import (
+from swarm_decision_env.config.env_config import ROBOT_RADIUS, WHEEL_DISTANCE, EnvConfig
+from swarm_decision_env.world.drive import body_velocity
+from swarm_decision_env.world.physics.backends import make_physics
+from swarm_decision_env.world.physics.fast import (
     COLLISION_BIAS,
     COLLISION_PERSISTENCE,
     COLLISION_SLOP,
     FastSwarmPhysics,
 )
-from swarm_decision_env.world import make_physics
+from swarm_decision_env.world.physics.pymunk_backend import SOLVER_ITERATIONS, SwarmPhysics
 
 HALF = 2.0
 CONTACT_TOLERANCE = 1e-9  # m; the measured error is 0 (see the module docstring)
@@ -193,8 +193,8 @@ def test_growing_buffers_mid_tick_changes_nothing() -> None:
     heading = rng.uniform(-math.pi, math.pi, n)
     roomy = FastSwarmPhysics(start, heading, HALF, 10)
     tight = FastSwarmPhysics(start, heading, HALF, 10)
-    st = tight._state  # buffers of 1 contact, 2 listed pairs, 1 grid candidate
-    tight._state = st._replace(
+    st = tight.state  # buffers of 1 contact, 2 listed pairs, 1 grid candidate
+    tight.state = st._replace(
         con_i=st.con_i[:, :1].copy(), con_f=st.con_f[:1].copy(),
         pair_i=st.pair_i[:, :2].copy(), pair_f=st.pair_f[:, :2].copy(),
         scratch=np.zeros(1, np.int64),
@@ -206,7 +206,7 @@ def test_growing_buffers_mid_tick_changes_nothing() -> None:
         tight.step(forward, turn)
         np.testing.assert_array_equal(roomy.positions, tight.positions)
         np.testing.assert_array_equal(roomy.headings, tight.headings)
-    grown = tight._state
+    grown = tight.state
     assert grown.con_i.shape[1] > 1 and grown.pair_i.shape[1] > 2 and grown.scratch.shape[0] > 1
 
 

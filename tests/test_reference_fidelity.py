@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from swarm_decision_env.baselines import run_episode
-from swarm_decision_env.quirks import QUIRKS, study_quirks
+from swarm_decision_env.core.quirks import QUIRKS, study_quirks
 
 SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "reference_fidelity.py"
 

@@ -12,14 +12,14 @@ import pytest
 from conftest import idle
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import OPINION_A, OPINION_B
-from swarm_decision_env.config import EnvConfig
-from swarm_decision_env.radio import TAG_A, TAG_B
-from swarm_decision_env.scenario_metrics import scenario_columns, scenario_row
-from swarm_decision_env.scenarios import CRASHED, MOTOR, MUTE, ScenarioTask
-from swarm_decision_env.stigmergy import MSG_PUT
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.spaces.actions import OPINION_A, OPINION_B
 from swarm_decision_env.study.spec import config_hash
-from swarm_decision_env.task import DecisionTask
+from swarm_decision_env.tasks.decision import DecisionTask
+from swarm_decision_env.tasks.scenario_metrics import scenario_columns, scenario_row
+from swarm_decision_env.tasks.scenarios import CRASHED, MOTOR, MUTE, ScenarioTask
+from swarm_decision_env.world.comms.radio import TAG_A, TAG_B
+from swarm_decision_env.world.comms.stigmergy import MSG_PUT
 
 IN_A = (0.0, 1.5)  # zone A is y > 1
 IN_B = (0.0, -1.5)
@@ -304,7 +304,7 @@ def test_stubborn_robots_leave_the_vote(placed_env) -> None:
 
 
 def test_failed_and_stubborn_robots_are_drawn_distinctly(placed_env) -> None:
-    from swarm_decision_env.rendering import ROLE_RINGS
+    from swarm_decision_env.env.rendering import ROLE_RINGS
 
     env = placed_env(
         [(-1.0, 0.0), (0.0, 0.0), (1.0, 0.0)], stubborn_share=0.34, failures="crash:1@0",

@@ -8,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-from swarm_decision_env.shared_arrays import ArraySpec, SharedArrays, SharedHandle
+from swarm_decision_env.runners.shared_arrays import ArraySpec, SharedArrays, SharedHandle
 
 SPECS = (ArraySpec("obs", (3, 5), "float32"), ArraySpec("flag", (4,), "bool"),
          ArraySpec("count", (3,), "int64"))  # fmt: skip

@@ -22,7 +22,7 @@ from swarm_decision_env.study.spec import PolicyEntry, SweepSpec
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 
 IDLE_MODULE = '''
-from swarm_decision_env.actions import SwarmAction
+from swarm_decision_env.spaces.actions import SwarmAction
 from swarm_decision_env.baselines import register
 from swarm_decision_env.baselines.policy import SwarmPolicy
 

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from swarm_decision_env.arena import ZONE_A, ZONE_NEST
 from swarm_decision_env.baselines import run_episode
-from swarm_decision_env.env import BatchStep
+from swarm_decision_env.env.parallel_env import BatchStep
 from swarm_decision_env.study.maps import MAX_BLOCKS, MapRecorder, aggregate, load_maps, save_maps
+from swarm_decision_env.world.arena import ZONE_A, ZONE_NEST
 
 WHOLE = {"all": (0.0, 1.0)}
 

@@ -7,7 +7,7 @@ import pytest
 from pettingzoo.test import parallel_api_test
 
 from swarm_decision_env.baselines.primitives import LightTracker, avoid, limit_turn, phototaxis
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.spaces.observation import ObservationLayout
 from swarm_decision_env.training.config import TrainConfig, to_toml
 from swarm_decision_env.training.features import AGE_CAP, FeatureLayout, FeatureTracker
 from swarm_decision_env.training.modes import MAX_GOAL_ANGLE, Controller, action_space

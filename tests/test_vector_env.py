@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.vector import SwarmVectorEnv
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.vector.vector_env import SwarmVectorEnv
 
 KW = {"max_cycles": 40, "physics": "fast"}
 
@@ -126,7 +126,7 @@ def test_bad_actions_are_refused_by_name_and_step_nothing(workers: int) -> None:
 
 
 def test_a_failing_worker_raises_and_closes_the_pool() -> None:
-    from swarm_decision_env import copy_pool
+    from swarm_decision_env.runners import copy_pool
 
     pool = copy_pool.CopyPool(_FailingGroup, ({},), [2, 3], workers=2, name="TestPool")
     with pytest.raises(RuntimeError, match="a TestPool worker failed:(.|\\n)*boom in a worker"):
@@ -140,7 +140,7 @@ def test_a_failing_worker_raises_and_closes_the_pool() -> None:
 
 
 def test_a_failing_group_in_the_driver_raises_and_closes_the_pool() -> None:
-    from swarm_decision_env import copy_pool
+    from swarm_decision_env.runners import copy_pool
 
     pool = copy_pool.CopyPool(
         _FailingHere, (os.getpid(),), [2, 3], workers=2, name="TestPool"

@@ -1,14 +1,22 @@
-"""The world's fused tick equals its parts called one by one, bit for bit."""
+"""Every tick of the package equals the world's parts called one by one, bit for bit.
+
+Three paths: the env's default (the one-call tick where it is supported, else
+``World.step``), ``World.step`` itself (the one-call tick turned off), and
+``tests/reference_tick.py`` (each part's own method).
+"""
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
 import pytest
+from reference_tick import tick_by_parts
 
-from swarm_decision_env.actions import SwarmAction
-from swarm_decision_env.env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.batched.group_tick import supports
+from swarm_decision_env.env.parallel_env import BatchStep, SwarmDecisionEnv
+from swarm_decision_env.spaces.actions import SwarmAction
 
 FIELDS = ("observations", "rewards", "terminated", "truncated", "avoiding", "contact",
           "conflicts", "opinion", "zone", "position", "heading")  # fmt: skip
@@ -27,14 +35,28 @@ def _actions(n: int, keys: int, ticks: int) -> list[SwarmAction]:
     ]
 
 
-def _rollout(kwargs: dict[str, Any], by_parts: bool, ticks: int = 120) -> list[BatchStep]:
+def _rollout(kwargs: dict[str, Any], path: str, ticks: int = 120) -> list[BatchStep]:
+    """One episode's steps through ``path``: "default", "world_step" or "parts"."""
     env = SwarmDecisionEnv(max_cycles=10**6, **kwargs)
     env.reset_batch(seed=4)
-    assert env.world is not None
-    if by_parts:
-        env.world.step = env.world.step_by_parts  # type: ignore[method-assign]
+    world = env.world
+    assert world is not None
+    if path != "default":
+        env._fused = False  # this episode: no one-call tick
+    if path == "parts":
+        world.step = functools.partial(tick_by_parts, world)  # type: ignore[method-assign]
     actions = _actions(env.config.n_robots, env.config.stigmergy_keys, ticks)
-    return [env.step_batch(action) for action in actions]
+    steps = [env.step_batch(action) for action in actions]
+    assert (env._fused is not False) == (path == "default" and supports(env))
+    return steps
+
+
+def _assert_same(a_steps: list[BatchStep], b_steps: list[BatchStep]) -> None:
+    for tick, (a, b) in enumerate(zip(a_steps, b_steps, strict=True)):
+        for field in FIELDS:
+            np.testing.assert_array_equal(
+                getattr(a, field), getattr(b, field), err_msg=f"{field} at tick {tick}"
+            )
 
 
 @pytest.mark.parametrize(
@@ -47,26 +69,18 @@ def _rollout(kwargs: dict[str, Any], by_parts: bool, ticks: int = 120) -> list[B
     ],
     ids=["fast", "pymunk-loss-tiles", "study-failures-min"],
 )
-def test_fused_tick_equals_the_parts(kwargs: dict[str, Any]) -> None:
-    fused = _rollout(kwargs, by_parts=False)
-    parts = _rollout(kwargs, by_parts=True)
-    assert any(s.conflicts.any() for s in fused)  # the stigmergy path was exercised
-    for tick, (a, b) in enumerate(zip(fused, parts, strict=True)):
-        for field in FIELDS:
-            np.testing.assert_array_equal(
-                getattr(a, field), getattr(b, field), err_msg=f"{field} at tick {tick}"
-            )
+def test_every_tick_path_equals_the_parts(kwargs: dict[str, Any]) -> None:
+    parts = _rollout(kwargs, "parts")
+    assert any(s.conflicts.any() for s in parts)  # the stigmergy path was exercised
+    _assert_same(_rollout(kwargs, "default"), parts)
+    _assert_same(_rollout(kwargs, "world_step"), parts)
 
 
-def test_fused_tick_equals_the_parts_with_relaying_beacons() -> None:
+def test_every_tick_path_equals_the_parts_with_relaying_beacons() -> None:
     kwargs = {"n_robots": 20, "physics": "fast", "comm_range": 0.4, "beacon_relay": True}
-    fused = _rollout(kwargs, by_parts=False, ticks=200)
-    parts = _rollout(kwargs, by_parts=True, ticks=200)
-    for tick, (a, b) in enumerate(zip(fused, parts, strict=True)):
-        for field in FIELDS:
-            np.testing.assert_array_equal(
-                getattr(a, field), getattr(b, field), err_msg=f"{field} at tick {tick}"
-            )
+    parts = _rollout(kwargs, "parts", ticks=200)
+    _assert_same(_rollout(kwargs, "default", ticks=200), parts)
+    _assert_same(_rollout(kwargs, "world_step", ticks=200), parts)
 
 
 def _far_apart_in_zone_a(relay: bool, ticks: int) -> tuple[SwarmDecisionEnv, np.ndarray]:
@@ -100,7 +114,7 @@ def test_relaying_beacons_carry_a_put_along_the_zone() -> None:
 
 
 def test_a_beacon_relays_one_message_a_tick_and_none_with_the_swarm_list() -> None:
-    from swarm_decision_env.radio import STIGMERGY_BYTES, beacon_budget
+    from swarm_decision_env.world.comms.radio import STIGMERGY_BYTES, beacon_budget
 
     assert beacon_budget(0, 75) == 0  # the swarm list's tick: 75 - 40 - 7 < 33
     assert beacon_budget(1, 75) == STIGMERGY_BYTES  # 75 - 40 = 35: one message
@@ -112,8 +126,10 @@ def test_a_beacon_relays_one_message_a_tick_and_none_with_the_swarm_list() -> No
 def test_radio_links_are_the_filtered_neighbour_lists(comm_range: float) -> None:
     """The robots' grid at their own range plus the relays' links: the links at the
     largest range filtered by the sender's range, row for row."""
-    from swarm_decision_env.neighbors import neighbour_lists
-    from swarm_decision_env.tick_kernels import radio_links, within_sender_range
+    from reference_tick import within_sender_range
+
+    from swarm_decision_env.world.comms.links import radio_links
+    from swarm_decision_env.world.neighbors import neighbour_lists
 
     beacons = np.array([[-1.8 + 0.9 * i, 2.2 * side] for side in (1, -1) for i in range(5)])
     rng = np.random.default_rng(7)
@@ -135,7 +151,7 @@ def test_radio_links_are_the_filtered_neighbour_lists(comm_range: float) -> None
 def test_points_exactly_the_radius_apart_are_neighbours() -> None:
     """Two robots exactly R = 0.4 m apart, where 4 m / R cells are R wide: rounding
     put them two cells apart and the pair was lost (with enough robots for 10 cells)."""
-    from swarm_decision_env.neighbors import neighbour_lists
+    from swarm_decision_env.world.neighbors import neighbour_lists
 
     rng = np.random.default_rng(3)
     for radius, pair in ((0.4, [[0.3, -0.8], [0.3, -0.4]]), (0.8, [[-0.8, 0.3], [0.0, 0.3]])):

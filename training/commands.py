@@ -1,7 +1,7 @@
 """Subcommands ``swarm-decision train`` and ``swarm-decision train-compare``.
 
 Both need the ``train`` extra only when they run; ``--set`` takes TOML values
-(:mod:`swarm_decision_env.cli_values`), as everywhere.
+(:mod:`swarm_decision_env.cli.values`), as everywhere.
 """
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from swarm_decision_env.cli import add_command
-from swarm_decision_env.cli_values import parse_sets
-from swarm_decision_env.constants import STRATEGIES
+from swarm_decision_env.cli.main import add_command
+from swarm_decision_env.cli.values import parse_sets
+from swarm_decision_env.core.constants import STRATEGIES
 
 BASELINES = (*STRATEGIES, "random")
 

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from swarm_decision_env.baselines import run_episode
-from swarm_decision_env.episode_runner import run_jobs
+from swarm_decision_env.runners.episode_runner import run_jobs
 
 
 def _episode(job: tuple[str, dict[str, Any], int, dict[str, Any]]) -> dict[str, Any]:

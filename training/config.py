@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from swarm_decision_env.config import EnvConfig
-from swarm_decision_env.validation import check_int
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.core.validation import check_int
 
 try:
     import tomllib
@@ -94,7 +94,7 @@ class TrainConfig:
         ppo: Keywords of ``stable_baselines3.PPO`` (``net_arch`` goes to
             ``policy_kwargs``).
         wrapper: Keywords of :class:`~swarm_decision_env.training.wrappers.LearnableSwarmEnv`.
-        env: Keywords of :class:`~swarm_decision_env.env.SwarmDecisionEnv`.
+        env: Keywords of :class:`~swarm_decision_env.env.parallel_env.SwarmDecisionEnv`.
     """
 
     seed: int = 0

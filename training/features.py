@@ -38,8 +38,8 @@ import numpy as np
 from gymnasium import spaces
 
 from swarm_decision_env.baselines.primitives import LightTracker, beacon_zone
-from swarm_decision_env.metrics import avoiding, obstacle_vector
-from swarm_decision_env.observation import FieldLayout, ObservationLayout
+from swarm_decision_env.spaces.observation import FieldLayout, ObservationLayout
+from swarm_decision_env.world.sensing.avoidance import avoiding, obstacle_vector
 
 AGE_CAP = 600  # ticks (60 s): ages saturate at 1 beyond it
 OBSTACLE_GAIN = 4.0

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines.policy import SwarmPolicy
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.spaces.observation import ObservationLayout
 from swarm_decision_env.training.config import TrainConfig
 from swarm_decision_env.training.features import FeatureLayout
 from swarm_decision_env.training.model_file import ModelFileError, build_network

@@ -1,7 +1,7 @@
 """Learnable action interfaces, decoded into the env's per-robot actions.
 
 Two modes, each a flat space SB3 can learn on, both decoded by
-:class:`Controller` into a :class:`~swarm_decision_env.actions.SwarmAction`
+:class:`Controller` into a :class:`~swarm_decision_env.spaces.actions.SwarmAction`
 every tick. A decision is held for ``decision_period`` ticks; the features
 and the primitives' memory update every tick in between.
 
@@ -38,12 +38,12 @@ import math
 import numpy as np
 from gymnasium import spaces
 
-from swarm_decision_env.actions import SwarmAction
 from swarm_decision_env.baselines.primitives import avoid, diffusion, limit_turn, phototaxis
-from swarm_decision_env.constants import KEY_A, KEY_B, ZONE_A, ZONE_B
-from swarm_decision_env.observation import ObservationLayout
+from swarm_decision_env.core.constants import KEY_A, KEY_B, ZONE_A, ZONE_B
+from swarm_decision_env.core.validation import check_int
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.spaces.observation import ObservationLayout
 from swarm_decision_env.training.features import FeatureTracker
-from swarm_decision_env.validation import check_int
 
 MODES = ("primitives", "goal")
 PRIMITIVE_NVEC = (3, 3, 3, 3, 2)

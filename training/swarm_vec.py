@@ -35,9 +35,9 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
-from swarm_decision_env.copy_pool import CopyPool, split_copies  # noqa: F401 - split_copies: re-exported
+from swarm_decision_env.core.validation import check_int
+from swarm_decision_env.runners.copy_pool import CopyPool, split_copies  # noqa: F401 - split_copies: re-exported
 from swarm_decision_env.training.wrappers import LearnableSwarmEnv
-from swarm_decision_env.validation import check_int
 
 
 @dataclass
@@ -64,7 +64,7 @@ class CopyStep:
 class LearnableCopies:
     """Copies of the learnable env stepped one after the other in one process.
 
-    The :class:`~swarm_decision_env.copy_pool.CopyPool` group of
+    The :class:`~swarm_decision_env.runners.copy_pool.CopyPool` group of
     :class:`SwarmVecEnv`.
 
     Args:
@@ -108,7 +108,7 @@ class SwarmVecEnv(VecEnv):
             env keywords); ``n_robots`` is taken from ``sizes``.
         sizes: Swarm size of each copy (one copy per entry).
         workers: Processes the copies run in (1: in this process). Copies are
-            split between them by :func:`~swarm_decision_env.copy_pool.split_copies`.
+            split between them by :func:`~swarm_decision_env.runners.copy_pool.split_copies`.
         start_method: ``multiprocessing`` start method of the workers
             (default: ``"forkserver"`` where available, else ``"spawn"``).
 

@@ -14,9 +14,9 @@ from typing import Any
 
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 
-from swarm_decision_env.config import EnvConfig
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.core.validation import check_int
 from swarm_decision_env.training.swarm_vec import SwarmVecEnv
-from swarm_decision_env.validation import check_int
 
 
 def make_vec_env(

@@ -1,6 +1,6 @@
 """The learnable interface: a PettingZoo ParallelEnv wrapper around the env.
 
-:class:`LearnableSwarmEnv` wraps :class:`~swarm_decision_env.env.SwarmDecisionEnv`
+:class:`LearnableSwarmEnv` wraps :class:`~swarm_decision_env.env.parallel_env.SwarmDecisionEnv`
 (pass an env, ``LearnableSwarmEnv(env)``, or its keywords,
 ``LearnableSwarmEnv(n_robots=24)``; both pickle through ``EzPickle``) and
 changes only the interface a network learns on:
@@ -43,12 +43,12 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
-from swarm_decision_env.config import EnvConfig
-from swarm_decision_env.constants import OPINION_UNDECIDED, other_site
-from swarm_decision_env.env import SwarmDecisionEnv
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.core.constants import OPINION_UNDECIDED, other_site
+from swarm_decision_env.core.validation import check_float
+from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
 from swarm_decision_env.training.features import FeatureLayout
 from swarm_decision_env.training.modes import Controller, action_space
-from swarm_decision_env.validation import check_float
 
 
 def _check_pairs(rho_pairs: Sequence[Sequence[float]] | None) -> list[tuple[float, float]] | None:
@@ -316,7 +316,7 @@ class LearnableSwarmEnv(ParallelEnv, EzPickle):
         )  # fmt: skip
 
     def state(self) -> np.ndarray:
-        """Return the wrapped env's global state (see :mod:`swarm_decision_env.state`)."""
+        """Return the wrapped env's global state (see :mod:`swarm_decision_env.spaces.state`)."""
         return self.env.state()
 
     def _split(self, features: np.ndarray) -> dict[str, np.ndarray]:

@@ -37,7 +37,7 @@ import pandas as pd  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
 
-from swarm_decision_env.names import STRATEGY_ORDER, display_name  # noqa: E402
+from swarm_decision_env.core.names import STRATEGY_ORDER, display_name  # noqa: E402
 from swarm_decision_env.study import learned_figures as learned_module  # noqa: E402
 from swarm_decision_env.study import map_figures, plotting  # noqa: E402
 from swarm_decision_env.study import scenario_figures as scenario_module  # noqa: E402

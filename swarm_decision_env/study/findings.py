@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from swarm_decision_env.constants import STRATEGIES, TICKS_PER_SECOND
+from swarm_decision_env.core.constants import STRATEGIES, TICKS_PER_SECOND
 
 HB, STIG, DOL = STRATEGIES
 HOLDS, FAILS, NO_DATA = "holds", "does not hold", "not enough data"

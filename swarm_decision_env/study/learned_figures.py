@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 
-from swarm_decision_env.names import display_name
+from swarm_decision_env.core.names import display_name
 from swarm_decision_env.study.learned_findings import (
     ORDER,
     has_learned,

@@ -23,8 +23,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from swarm_decision_env.constants import TICKS_PER_SECOND
-from swarm_decision_env.names import display_name
+from swarm_decision_env.core.constants import TICKS_PER_SECOND
+from swarm_decision_env.core.names import display_name
 from swarm_decision_env.study.markdown import table_lines
 
 LEARNED = "learned"

@@ -36,8 +36,8 @@ from matplotlib.colors import LogNorm
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import FuncFormatter, NullFormatter
 
-from swarm_decision_env.constants import TICKS_PER_SECOND
-from swarm_decision_env.names import display_name
+from swarm_decision_env.core.constants import TICKS_PER_SECOND
+from swarm_decision_env.core.names import display_name
 from swarm_decision_env.study.maps import aggregate, load_maps
 from swarm_decision_env.study.plotting import FORMATS, save
 from swarm_decision_env.study.results import ResultsDir

@@ -10,7 +10,7 @@ Two maps of the study, each on a grid of 0.2 m cells over an interval
   x(t+1) - x(t) of each robot is added to the cell it was in at t; the map is
   the mean displacement per cell (sum / count).
 
-The recorder only reads what :class:`~swarm_decision_env.env.BatchStep`
+The recorder only reads what :class:`~swarm_decision_env.env.parallel_env.BatchStep`
 (the infos) holds, so it works for any policy. Because the episode length is
 known only at its end, each map is accumulated in time blocks whose length
 doubles when they run out (at most :data:`MAX_BLOCKS` blocks), so an interval
@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from swarm_decision_env.constants import OPINION_A, OPINION_B, ZONE_A, ZONE_B, ZONE_NEST
-from swarm_decision_env.env import BatchStep
+from swarm_decision_env.core.constants import OPINION_A, OPINION_B, ZONE_A, ZONE_B, ZONE_NEST
+from swarm_decision_env.env.parallel_env import BatchStep
 
 MAX_BLOCKS = 512
 

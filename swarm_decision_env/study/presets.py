@@ -6,7 +6,7 @@ import importlib.util
 from pathlib import Path
 from typing import Any
 
-from swarm_decision_env.constants import STRATEGIES, STUDY_RANGES, STUDY_SIZES
+from swarm_decision_env.core.constants import STRATEGIES, STUDY_RANGES, STUDY_SIZES
 from swarm_decision_env.study.spec import MapSpec, PolicyEntry, SpecError, SweepSpec
 
 HB_SIZES = list(STUDY_SIZES["honey_bee"])

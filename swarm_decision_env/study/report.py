@@ -17,7 +17,7 @@ from pathlib import Path
 import pandas as pd
 
 import swarm_decision_env
-from swarm_decision_env.constants import TICKS_PER_SECOND as TPS
+from swarm_decision_env.core.constants import TICKS_PER_SECOND as TPS
 from swarm_decision_env.study.figures import (
     FIGURES,
     labels_in_order,

@@ -36,9 +36,9 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from swarm_decision_env.config import EnvConfig
-from swarm_decision_env.metrics import EpisodeMetrics
-from swarm_decision_env.scenario_metrics import ScenarioRow
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.tasks.metrics import EpisodeMetrics
+from swarm_decision_env.tasks.scenario_metrics import ScenarioRow
 
 ROWS = "rows"
 MAPS = "maps"
@@ -75,7 +75,7 @@ def schema() -> pa.Schema:
 
     Columns: ``config_hash``, ``policy``, ``label``, ``policy_params`` (JSON),
     ``seed``, every env keyword, every episode metric, the scenario columns
-    (:class:`~swarm_decision_env.scenario_metrics.ScenarioRow`, null without
+    (:class:`~swarm_decision_env.tasks.scenario_metrics.ScenarioRow`, null without
     a scenario; a row file from before them reads with them null), ``wall_time_s``,
     ``version`` and ``error`` (null unless the episode raised).
     """

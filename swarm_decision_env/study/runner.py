@@ -5,12 +5,12 @@ to the results folder as soon as it comes back, so results never depend on
 the workers sharing a file system with the driver (true of Ray clusters).
 
 A sweep dies cleanly: the local workers die with the driver (even a
-``SIGKILL``ed one, see :mod:`swarm_decision_env.workers`); on Ctrl-C or a dead
+``SIGKILL``ed one, see :mod:`swarm_decision_env.runners.workers`); on Ctrl-C or a dead
 worker the rows already back are written, the episodes in flight are
 abandoned at once and the exception goes on to the caller; a Ray address
 that does not answer fails within
-:data:`swarm_decision_env.episode_runner.RAY_CONNECT_TIMEOUT_S` seconds. The
-pool, Ray and the progress bar are :func:`swarm_decision_env.episode_runner.run_jobs`,
+:data:`swarm_decision_env.runners.episode_runner.RAY_CONNECT_TIMEOUT_S` seconds. The
+pool, Ray and the progress bar are :func:`swarm_decision_env.runners.episode_runner.run_jobs`,
 shared with ``compare`` and ``train-compare``.
 """
 
@@ -27,11 +27,11 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from swarm_decision_env.config import EnvConfig
-from swarm_decision_env.episode_runner import BACKENDS, run_jobs
-from swarm_decision_env.scenario_metrics import scenario_row
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.runners.episode_runner import BACKENDS, run_jobs
 from swarm_decision_env.study.results import ResultsDir, metric_columns
 from swarm_decision_env.study.spec import MapSpec, SweepSpec, Task, import_modules
+from swarm_decision_env.tasks.scenario_metrics import scenario_row
 
 
 @dataclass

@@ -26,9 +26,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from swarm_decision_env.constants import TICKS_PER_SECOND
-from swarm_decision_env.names import STRATEGY_ORDER, display_name
-from swarm_decision_env.scenario_config import site_schedule
+from swarm_decision_env.config.scenario_config import site_schedule
+from swarm_decision_env.core.constants import TICKS_PER_SECOND
+from swarm_decision_env.core.names import STRATEGY_ORDER, display_name
 from swarm_decision_env.study.findings import prepare
 from swarm_decision_env.study.plotting import FORMATS, panel_grid, save
 

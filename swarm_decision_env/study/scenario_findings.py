@@ -19,7 +19,7 @@ import math
 
 import pandas as pd
 
-from swarm_decision_env.names import display_name
+from swarm_decision_env.core.names import display_name
 from swarm_decision_env.study.markdown import table_lines
 from swarm_decision_env.study.scenario_figures import policies_in_order, scenario_rows
 

@@ -46,8 +46,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from swarm_decision_env.config import EnvConfig, keyword_names
-from swarm_decision_env.scenario_config import SCENARIO_DEFAULTS
+from swarm_decision_env.config.env_config import EnvConfig, keyword_names
+from swarm_decision_env.config.scenario_config import SCENARIO_DEFAULTS
 from swarm_decision_env.study import fields
 
 DEFAULT_INTERVALS: dict[str, tuple[float, float]] = {

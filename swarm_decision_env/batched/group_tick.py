@@ -1,0 +1,474 @@
+"""Env ticks in one compiled call: a vector env group's copies, or one env.
+
+A copy stepped through ``step_validated`` pays for a dozen calls from Python
+per tick (the world's compiled parts, the task's tally, the result objects):
+at N = 20 that Python is about two thirds of the tick. :class:`GroupTick`
+steps a whole group of copies with one compiled call per step instead,
+reading each copy's actions from, and writing its observations, rewards,
+flags and per-robot infos to, the rows of the vector env's shared arrays;
+the per-copy arrays travel as typed lists, built at each copy's reset.
+
+Each copy's tick is the one ``step_validated`` makes, kernel for kernel and
+in the same order, so every result is bit for bit the same (tested): the
+world's tick (:mod:`swarm_decision_env.world.tick_kernels`, the physics, the
+stigmergy delivery), the study's task (avoidance and byte tally, consensus,
+reward, termination) and the observation packing. The floor's draws come
+from each copy's own generator, drawn before the call in the order the tick
+draws them. Copies that need anything else (the pymunk backend, packet loss,
+a scenario's task, another conflict handler, privileged observations) go
+through ``step_validated``: :func:`supports` tells which.
+
+During an episode the group call keeps a copy's world and task arrays (the
+replicas, queues, physics state, the tracker's tallies) up to date, and its
+counters (world and task ticks, the consensus) in arrays of its own; they
+and the physics' ``positions`` / ``headings`` copies are written back to the
+copy when its episode ends (:meth:`GroupTick.sync`), before the vector env
+reads its summary. ``world.readings`` and the env's last ``BatchStep`` are
+not refreshed. So a copy's ``state()``, ``tracker`` or ``world.ticks`` are
+only current at an episode's end: the copies are the vector env's own, and
+it reads nothing else of them.
+
+:class:`EnvTick` is the same tick for one env, a group of one: the env's
+``step_validated`` runs it where :func:`supports` allows, and writes the
+counters, poses and ``world.readings`` back after every tick, so that
+everything a caller reads stays current.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Protocol
+
+import numpy as np
+from numba import njit, typed
+
+from swarm_decision_env.config.env_config import EnvConfig
+from swarm_decision_env.core.constants import OPINION_UNDECIDED, WHEEL_DISTANCE
+from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.spaces.observation import ObservationLayout, fill_observations
+from swarm_decision_env.tasks.decision import DecisionTask, tick_reward
+from swarm_decision_env.tasks.metrics import consensus_code, tally_tick
+from swarm_decision_env.world.comms.radio import SWARM_LIST_PERIOD
+from swarm_decision_env.world.comms.stigmergy import builtin_index, deliver_builtin
+from swarm_decision_env.world.physics.fast import FastSwarmPhysics, grown_state, step_state
+from swarm_decision_env.world.physics.fast_layout import DONE
+from swarm_decision_env.world.simulator import Readings, World
+from swarm_decision_env.world.tick_kernels import (
+    begin_world_tick,
+    hear_and_sense,
+    links_and_packets,
+)
+
+# Per-copy arrays the group call reads and writes (a tuple per copy, in this order).
+_WORLD_ARRAYS = (
+    "known", "value", "ts", "writer", "conflicts", "q_type", "q_value", "q_ts", "q_writer",
+    "bc_pending", "bc_tag", "bc_value", "budgets", "heard", "o_tag", "o_value", "o_type",
+    "o_svalue", "o_ts", "o_writer", "o_bytes", "turning", "ranges", "nodes", "rho", "tiles",
+    "avoid_ticks", "bytes_sent",
+)  # fmt: skip
+
+
+class CopyEnv(Protocol):
+    """What the one-call ticks read of an env (a ``SwarmDecisionEnv``, which imports this)."""
+
+    config: EnvConfig
+    world: World | None
+    task: DecisionTask
+    layout: ObservationLayout
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's only random generator."""
+        ...
+
+
+def supports(env: CopyEnv) -> bool:
+    """Whether :class:`GroupTick` can step this env's episodes (else ``step_validated``).
+
+    The fast physics backend, the study's task (:class:`DecisionTask` itself),
+    no packet loss, one of the built-in conflict handlers, no privileged
+    observations and no rendering.
+    """
+    cfg = env.config
+    if cfg.physics != "fast" or cfg.packet_loss > 0.0 or cfg.privileged_observations:
+        return False
+    if cfg.render_mode is not None or type(env.task) is not DecisionTask:
+        return False
+    world = env.world
+    return world is None or builtin_index(world.stigmergy.delivery) is not None
+
+
+def _copy_arrays(env: CopyEnv) -> dict[str, np.ndarray]:
+    world = env.world
+    assert world is not None
+    q, radio, o = world.stigmergy, world.radio, world.radio.outbox
+    tracker = env.task.tracker
+    tiles = world.floor.tiles
+    return {
+        "known": q.known, "value": q.value, "ts": q.ts, "writer": q.writer,
+        "conflicts": q.conflicts, "q_type": q.q_type, "q_value": q.q_value, "q_ts": q.q_ts,
+        "q_writer": q.q_writer, "bc_pending": radio.bc_pending, "bc_tag": radio.bc_tag,
+        "bc_value": radio.bc_value, "budgets": radio.budgets, "heard": radio.heard,
+        "o_tag": o.bc_tag, "o_value": o.bc_value, "o_type": o.st_type, "o_svalue": o.st_value,
+        "o_ts": o.st_ts, "o_writer": o.st_writer, "o_bytes": o.bytes,
+        "turning": world.turning, "ranges": world.node_ranges,
+        "nodes": world.physics.positions if world.node_buffer is None else world.node_buffer,
+        "rho": world.floor.rho, "tiles": world.no_tiles if tiles is None else tiles,
+        "avoid_ticks": tracker.avoid_ticks, "bytes_sent": tracker.bytes_sent,
+    }  # fmt: skip
+
+
+@njit(cache=True)
+def _copy_tick(
+    j: int, resume_substep: int, k: int, rows: np.ndarray,
+    a_move: np.ndarray, a_broadcast: np.ndarray, a_belief: np.ndarray, a_put: np.ndarray,
+    a_put_value: np.ndarray, a_get: np.ndarray, a_opinion: np.ndarray, u: np.ndarray,
+    u_rows: np.ndarray, arrays: typed.List, states: typed.List,
+    world_ticks: np.ndarray, task_ticks: np.ndarray, consensus: np.ndarray,
+    conflicts_before: np.ndarray, relay_budgets: np.ndarray, scalars: np.ndarray,
+    ints: np.ndarray, light: np.ndarray, beacons: np.ndarray, beacon_zone: np.ndarray,
+    offsets: np.ndarray, obs: np.ndarray,
+    i_avoiding: np.ndarray, i_contact: np.ndarray, i_conflicts: np.ndarray,
+    i_opinion: np.ndarray, i_zone: np.ndarray, reward: np.ndarray, terminated: np.ndarray,
+    truncated: np.ndarray,
+) -> tuple[int, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip # noqa: E501
+    """One copy's whole tick: group index ``j``, vector env copy ``k`` (its rows and flags).
+
+    ``resume_substep`` >= 0 resumes the physics step there (after a buffer
+    grew), else the tick starts. Returns the physics status and substep, then
+    the tick's readings (proximity, contact, light, ground, beacon zone, zone,
+    avoidance: empty unless the status is done).
+    """
+    (max_speed, dt, bias, face, length, cell, half, wall, reach, edge, tile_size,
+     beacon_range, r_time, r_avoid, r_conflict, r_byte, r_correct, r_wrong) = (
+        scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5], scalars[6],
+        scalars[7], scalars[8], scalars[9], scalars[10], scalars[11], scalars[12],
+        scalars[13], scalars[14], scalars[15], scalars[16], scalars[17],
+    )  # fmt: skip
+    substeps, cells_x, handler, inside_miss, light_quirk, better, max_cycles = (
+        ints[0], ints[1], ints[2], ints[3] != 0, ints[4] != 0, ints[5], ints[6]
+    )  # fmt: skip
+    a, b = rows[k], rows[k + 1]
+    n = b - a
+    st = states[j]
+    (known, value, ts, writer, conflicts, q_type, q_value, q_ts, q_writer, bc_pending,
+     bc_tag, bc_value, budgets, heard, o_tag, o_value, o_type, o_svalue, o_ts, o_writer,
+     o_bytes, turning, ranges, node_pos, rho, tiles, avoid_ticks, bytes_sent, fw,
+     tn) = arrays[j]  # fmt: skip
+    if resume_substep >= 0:
+        status, s = step_state(st, fw, tn, resume_substep, True, substeps, dt, bias, face,
+                          length, cell, cells_x)  # fmt: skip
+    else:
+        cb = 0
+        for i in range(n):
+            cb += conflicts[i]
+        conflicts_before[j] = cb  # kept across a resume
+        forward, turn = begin_world_tick(
+            a_put[a:b], a_put_value[a:b], a_get[a:b], a_broadcast[a:b], a_belief[a:b],
+            a_move[a:b], known, value, ts, writer, q_type, q_value, q_ts, q_writer,
+            bc_pending, bc_tag, bc_value, turning, max_speed, WHEEL_DISTANCE,
+        )  # fmt: skip
+        fw[:] = forward
+        tn[:] = turn
+        status, s = step_state(st, fw, tn, 0, False, substeps, dt, bias, face, length, cell,
+                          cells_x)  # fmt: skip
+    if status != DONE:
+        e8 = np.empty((0, 8), np.float32)
+        e = np.empty(0, np.bool_)
+        z = np.empty(0, np.int8)
+        return status, s, e8, e, e8, np.empty((0, 4), np.float32), z, z, e
+    pos = st.pos
+    if node_pos.shape[0] > n:  # relaying beacons: their rows stay, budgets by tick
+        node_pos[:n] = pos
+        budgets[n:] = relay_budgets[world_ticks[j] % relay_budgets.shape[0]]
+    else:
+        node_pos = pos
+    indptr, indices = links_and_packets(
+        node_pos, ranges, n, half, budgets, bc_pending, bc_tag, bc_value, q_type, q_value,
+        q_ts, q_writer, o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
+    )  # fmt: skip
+    lost = np.zeros(indices.shape[0], np.bool_)
+    args = (indptr, indices, lost, o_type, o_svalue, o_ts, o_writer, known, value, ts,
+            writer, conflicts, q_type, q_value, q_ts, q_writer)  # fmt: skip
+    deliver_builtin(handler, *args)
+    proximity, contact, lights, ground, beacon, zone, avoiding = hear_and_sense(
+        indptr[: n + 1], indices, lost, o_tag, o_value, heard, pos, st.ang, wall,
+        inside_miss, reach, half, light, light_quirk, u[u_rows[j]:u_rows[j + 1]], rho,
+        tiles, edge, tile_size, beacons, beacon_zone, beacon_range,
+    )  # fmt: skip
+    world_ticks[j] += 1
+    # The study's task: DecisionTask.end_tick with MetricsTracker.update.
+    task_ticks[j] += 1
+    cons = consensus_code(a_opinion[a:b])
+    consensus[j] = cons
+    cb = conflicts_before[j]
+    avoiders, sent = tally_tick(avoiding, o_bytes, avoid_ticks, bytes_sent)
+    ca = 0
+    for i in range(n):
+        ca += conflicts[i]
+    r = tick_reward(r_time, r_avoid, r_conflict, r_byte, n, avoiders, ca - cb, sent)
+    done = cons != OPINION_UNDECIDED
+    if done and better != OPINION_UNDECIDED:
+        r += r_correct if cons == better else r_wrong
+    reward[k] = r
+    terminated[k] = done
+    truncated[k] = not done and task_ticks[j] >= max_cycles
+    view = obs[a:b]
+    fill_observations(view, offsets, proximity, lights, ground, beacon, heard, known[:n],
+                      value[:n], ts[:n])  # fmt: skip
+    for i in range(n):
+        i_avoiding[a + i] = avoiding[i]
+        i_contact[a + i] = contact[i]
+        i_conflicts[a + i] = conflicts[i]
+        i_opinion[a + i] = a_opinion[a + i]
+        i_zone[a + i] = zone[i]
+    return status, s, proximity, contact, lights, ground, beacon, zone, avoiding
+
+
+@njit(cache=True)
+def _group_step(
+    first: int, resume_substep: int, rows: np.ndarray, copies: np.ndarray, live: np.ndarray,
+    a_move: np.ndarray, a_broadcast: np.ndarray, a_belief: np.ndarray, a_put: np.ndarray,
+    a_put_value: np.ndarray, a_get: np.ndarray, a_opinion: np.ndarray, u: np.ndarray,
+    u_rows: np.ndarray, arrays: typed.List, states: typed.List,
+    world_ticks: np.ndarray, task_ticks: np.ndarray, consensus: np.ndarray,
+    conflicts_before: np.ndarray, relay_budgets: np.ndarray, scalars: np.ndarray,
+    ints: np.ndarray, light: np.ndarray, beacons: np.ndarray, beacon_zone: np.ndarray,
+    offsets: np.ndarray, obs: np.ndarray,
+    i_avoiding: np.ndarray, i_contact: np.ndarray, i_conflicts: np.ndarray,
+    i_opinion: np.ndarray, i_zone: np.ndarray, reward: np.ndarray, terminated: np.ndarray,
+    truncated: np.ndarray,
+) -> tuple[int, int, int]:  # fmt: skip
+    """Step the live copies of the group from group index ``first`` on (:func:`_copy_tick`).
+
+    Returns (group index, physics status, substep): (len, 0, 0) when every
+    copy stepped, else the copy whose physics buffer ran out, mid-tick (the
+    caller grows it and calls again from it with ``resume_substep``).
+    """
+    for j in range(first, copies.shape[0]):
+        if not live[j]:
+            continue
+        resume = resume_substep if j == first else -1
+        status, s, _, _, _, _, _, _, _ = _copy_tick(
+            j, resume, copies[j], rows, a_move, a_broadcast,
+            a_belief, a_put, a_put_value, a_get, a_opinion, u, u_rows, arrays, states,
+            world_ticks, task_ticks, consensus, conflicts_before, relay_budgets, scalars, ints,
+            light, beacons, beacon_zone, offsets, obs, i_avoiding, i_contact, i_conflicts,
+            i_opinion, i_zone, reward, terminated, truncated,
+        )  # fmt: skip
+        if status != DONE:
+            return j, status, s
+    return copies.shape[0], DONE, 0
+
+
+class GroupTick:
+    """Steps a group of env copies, all of whose episodes :func:`supports`, in one call.
+
+    Between an episode's reset and its end the group's own counters (world
+    and task ticks, the consensus) are the truth; :meth:`sync` writes them to
+    a copy's world and tracker, which :meth:`step` does for every copy whose
+    episode ended, before the caller reads its summary.
+
+    Args:
+        envs: The group's copies (reset before each :meth:`refresh`).
+        copies: Each env's copy index in the vector env (its rows and flags).
+        rows: Row offsets of every copy of the vector env, shape (K + 1,).
+    """
+
+    def __init__(
+        self, envs: Sequence[CopyEnv], copies: Sequence[int], rows: np.ndarray
+    ) -> None:
+        """Keep the envs; their arrays are gathered at each :meth:`refresh`."""
+        self.envs = list(envs)
+        self.copies = np.asarray(copies, np.int64)
+        self.rows = np.asarray(rows, np.int64)
+        sizes = [env.config.n_robots for env in self.envs]
+        self._drive = [(np.zeros(n), np.zeros(n)) for n in sizes]
+        self.world_ticks = np.zeros(len(sizes), np.int64)
+        self.task_ticks = np.zeros(len(sizes), np.int64)
+        self.consensus = np.zeros(len(sizes), np.int64)
+        self.conflicts_before = np.zeros(len(sizes), np.int64)
+        self.arrays: typed.List | None = None
+        self.states: typed.List | None = None
+        self.rngs: list[np.random.Generator] = []
+
+    def refresh(self, j: int | None = None) -> None:
+        """Gather copy ``j``'s arrays after its reset (None: every copy's, after all reset)."""
+        if j is None or self.arrays is None:
+            self.rngs = [env.np_random for env in self.envs]
+            self.arrays = typed.List([self._arrays_of(i) for i in range(len(self.envs))])
+            self.states = typed.List([self.physics_of(env).state for env in self.envs])
+            self._constants(self.envs[0])
+            for i in range(len(self.envs)):
+                self._counters_of(i)
+            return
+        assert self.states is not None
+        self.arrays[j] = self._arrays_of(j)
+        self.states[j] = self.physics_of(self.envs[j]).state
+        self._counters_of(j)
+
+    def _arrays_of(self, j: int) -> tuple[np.ndarray, ...]:
+        arrays = _copy_arrays(self.envs[j])
+        return (*(arrays[name] for name in _WORLD_ARRAYS), *self._drive[j])
+
+    @staticmethod
+    def physics_of(env: CopyEnv) -> FastSwarmPhysics:
+        """The env's compiled physics (the group steps only fast-physics copies)."""
+        assert env.world is not None and isinstance(env.world.physics, FastSwarmPhysics)
+        return env.world.physics
+
+    def _counters_of(self, j: int) -> None:
+        env = self.envs[j]
+        assert env.world is not None
+        self.rngs[j] = env.world.rng  # a reset with a seed makes a new generator
+        assert self.rngs[j] is env.np_random
+        self.world_ticks[j] = env.world.ticks
+        self.task_ticks[j] = env.task.tracker.ticks
+        self.consensus[j] = env.task.tracker.consensus
+
+    def sync(self, j: int) -> None:
+        """Write the group's counters of copy ``j`` to its world and tracker."""
+        env = self.envs[j]
+        assert env.world is not None
+        env.world.ticks = int(self.world_ticks[j])
+        tracker = env.task.tracker
+        tracker.ticks = int(self.task_ticks[j])
+        tracker.consensus = int(self.consensus[j])
+        physics = self.physics_of(env)
+        physics.positions = physics.state.pos.copy()
+        physics.headings = physics.state.ang.copy()
+
+    def _constants(self, env: CopyEnv) -> None:
+        world = env.world
+        assert world is not None
+        cfg, arena, ph = env.config, world.arena, self.physics_of(env)
+        handler = builtin_index(world.stigmergy.delivery)
+        assert handler is not None  # supports() took only built-in handlers
+        self.scalars = np.array([
+            cfg.max_speed, ph.dt, ph.bias_coef, ph.face, ph.length, ph.cell, arena.half,
+            arena.wall_face, world.sensing_reach, arena.zone_edge, cfg.tile_size,
+            arena.beacon_range, cfg.reward_time, cfg.reward_avoidance, cfg.reward_conflict,
+            cfg.reward_radio_byte, cfg.reward_correct, cfg.reward_wrong,
+        ], np.float64)  # fmt: skip
+        self.ints = np.array([
+            ph.substeps, ph.cells_x, handler, world.inside_miss, world.light_quirk,
+            env.task.tracker.better, cfg.max_cycles,
+        ], np.int64)  # fmt: skip
+        self.relay_budgets = np.array(world.relay_budgets, np.int64)
+        assert len(world.relay_budgets) == SWARM_LIST_PERIOD
+        self.light, self.beacons, self.beacon_zone = arena.light, arena.beacons, arena.beacon_zone
+        self.offsets = env.layout.kernel_offsets()
+        self.draws = world.floor.tiles is None  # the Bernoulli floor draws each tick
+        draws = [4 * e.config.n_robots if self.draws else 0 for e in self.envs]
+        self.u_rows = np.concatenate([[0], np.cumsum(draws)]).astype(np.int64)
+        self.u = np.empty(int(self.u_rows[-1]))
+        rows = self.u_rows
+        self.draw_views = [self.u[rows[i] : rows[i + 1]] for i in range(len(self.envs))]
+
+    def step(self, live: np.ndarray, shared: Mapping[str, np.ndarray]) -> list[int]:
+        """Step the copies where ``live`` is set with their rows of the shared actions.
+
+        Writes their observations, per-robot infos, rewards and flags into
+        ``shared``; an ended episode's summary and reset are the caller's.
+
+        Returns:
+            The group indices of the copies whose episode ended (synced).
+        """
+        u, u_rows = self.u, self.u_rows
+        if self.draws:  # the floor's draws (Floor.uniform_draws), each from its copy's generator
+            flags = live.tolist()
+            for rng, out, flag in zip(self.rngs, self.draw_views, flags, strict=True):
+                if flag:
+                    rng.random(out=out)
+        first, resume = 0, -1
+        while True:
+            j, status, s = _group_step(
+                first, resume, self.rows, self.copies, live, shared["action_move"],
+                shared["action_broadcast"], shared["action_belief"], shared["action_put"],
+                shared["action_put_value"], shared["action_get"], shared["action_opinion"],
+                u, u_rows, self.arrays, self.states, self.world_ticks, self.task_ticks,
+                self.consensus, self.conflicts_before, self.relay_budgets, self.scalars,
+                self.ints, self.light, self.beacons, self.beacon_zone, self.offsets,
+                shared["obs"], shared["avoiding"], shared["contact"], shared["conflicts"],
+                shared["opinion"], shared["zone"], shared["reward"], shared["terminated"],
+                shared["truncated"],
+            )  # fmt: skip
+            if status == DONE:
+                break
+            physics = self.physics_of(self.envs[j])  # a buffer ran out mid-tick: grow, resume
+            physics.state = grown_state(physics.state, status)
+            assert self.states is not None
+            self.states[j] = physics.state
+            first, resume = j, s
+        ended = live & (shared["terminated"][self.copies] | shared["truncated"][self.copies])
+        done = [int(i) for i in np.flatnonzero(ended)]
+        for i in done:
+            self.sync(i)
+        return done
+
+
+class EnvTick:
+    """One env's whole tick in one compiled call: ``step_validated``'s fast path.
+
+    A group of one (:func:`_copy_tick`, the vector env's per-copy tick), for
+    the single env of :func:`supports`, with everything a caller can read
+    kept current after every tick: the world's and the tracker's counters,
+    the physics' ``positions`` and ``headings`` (:meth:`GroupTick.sync`) and
+    ``world.readings``. Build it after the env's reset; a physics rebuilt
+    mid-episode (``World.move_robots``) is picked up at the next tick.
+
+    Args:
+        env: The env, reset.
+    """
+
+    def __init__(self, env: CopyEnv) -> None:
+        """Gather the env's arrays and allocate the tick's outputs."""
+        world = env.world
+        assert world is not None
+        n = env.config.n_robots
+        self.world = world
+        self.physics = world.physics
+        self.group = GroupTick([env], [0], np.array([0, n], np.int64))
+        self.group.refresh()
+        self.obs = np.empty((n, env.layout.size), np.float32)
+        # The group's per-robot info rows: the tick's readings give them here.
+        self._info = (np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.int64),
+                      np.empty(n, np.int8), np.empty(n, np.int8))  # fmt: skip
+        self._flags = (np.zeros(1), np.zeros(1, np.bool_), np.zeros(1, np.bool_))
+
+    def step(self, action: SwarmAction) -> tuple[float, bool, bool]:
+        """Run one tick with a validated action; observations go to :attr:`obs`.
+
+        Returns:
+            The team reward, terminated and truncated.
+        """
+        world, group = self.world, self.group
+        if world.physics is not self.physics:  # rebuilt mid-episode: gather it again
+            self.physics = world.physics
+            group.refresh(0)
+        if group.draws:  # the floor's draws, from the env's generator
+            group.rngs[0].random(out=group.draw_views[0])
+        reward, terminated, truncated = self._flags
+        resume = -1
+        while True:
+            status, substep, proximity, contact, light, ground, beacon, zone, avoiding = (
+                _copy_tick(
+                    0, resume, 0, group.rows, action.move, action.broadcast, action.belief,
+                    action.put, action.put_value, action.get, action.opinion, group.u,
+                    group.u_rows, group.arrays, group.states, group.world_ticks,
+                    group.task_ticks, group.consensus, group.conflicts_before,
+                    group.relay_budgets, group.scalars, group.ints, group.light, group.beacons,
+                    group.beacon_zone, group.offsets, self.obs, *self._info, reward,
+                    terminated, truncated,
+                )
+            )  # fmt: skip
+            if status == DONE:
+                break
+            physics = group.physics_of(group.envs[0])  # a buffer ran out mid-tick: grow, resume
+            physics.state = grown_state(physics.state, status)
+            assert group.states is not None
+            group.states[0] = physics.state
+            resume = substep
+        group.sync(0)
+        world.readings = Readings(proximity, light, ground, beacon, contact, avoiding, zone)
+        return float(reward[0]), bool(terminated[0]), bool(truncated[0])

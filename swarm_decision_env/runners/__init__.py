@@ -1,0 +1,1 @@
+"""Process pools: many independent episodes, and env copies stepped in worker processes."""

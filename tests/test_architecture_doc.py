@@ -21,7 +21,7 @@ def _modules() -> set[str]:
 
 
 def test_architecture_doc_lists_every_module() -> None:
-    text = (ROOT / "docs" / "architecture.md").read_text()
+    text = (ROOT / "docs" / "architecture.md").read_text().split("\n## The modules\n")[1]
     listed = set(re.findall(r"^\| `([^`]+)` \|", text, re.MULTILINE))
     assert listed == _modules()
 

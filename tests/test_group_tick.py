@@ -22,7 +22,7 @@ import pytest
 import swarm_decision_env.env.parallel_env as env_module
 import swarm_decision_env.vector.vector_env as vector
 from swarm_decision_env import swarm_decision_v0
-from swarm_decision_env.batched.group_tick import supports
+from swarm_decision_env.batched.group_tick import supports, supports_world
 from swarm_decision_env.spaces.actions import SwarmAction
 from swarm_decision_env.vector.vector_env import SwarmVectorEnv
 from swarm_decision_env.world.comms.stigmergy import keep_larger_value
@@ -38,7 +38,7 @@ def _run(sizes: list[int], steps: int, kwargs: dict[str, Any], batched: bool,
     with monkeypatch.context() as m:
         if not batched:  # every copy through World.step and DecisionTask.end_tick
             m.setattr(vector, "supports", lambda env: False)
-            m.setattr(env_module, "supports", lambda env: False)
+            m.setattr(env_module, "supports_world", lambda env: False)
         venv = SwarmVectorEnv(sizes, **kwargs)
         try:
             out: list[Any] = [venv.reset(seed=5)[0]]
@@ -147,6 +147,11 @@ def test_worlds_the_batched_step_does_not_take_step_copy_by_copy() -> None:
     assert not supports(env(physics="fast", failures="crash:1@0"))  # a scenario's task
     custom = env(physics="fast", conflict_handler=keep_larger_value)
     assert supports(custom)  # the built-in handler passed as a function
+    # The single env's world tick takes any task and privileged observations too.
+    assert supports_world(env(physics="fast", failures="crash:1@0"))
+    assert supports_world(env(physics="fast", privileged_observations=True))
+    assert not supports_world(env())
+    assert not supports_world(env(physics="fast", packet_loss=0.1))
 
 
 def _episodes(
@@ -159,7 +164,8 @@ def _episodes(
     """
     env = swarm_decision_v0.parallel_env(n_robots=n, **kwargs).unwrapped
     # Separate calls: the env never finds the one-call tick supported.
-    with mock.patch.object(env_module, "supports", env_module.supports if fused else _never):
+    world_tick = env_module.supports_world if fused else _never
+    with mock.patch.object(env_module, "supports_world", world_tick):
         return _run_episodes(env, fused, ticks, n, move_at, shrink)
 
 
@@ -193,9 +199,22 @@ def _run_episodes(
     return out, env
 
 
-@pytest.mark.parametrize("case", [c for c in CASES if c != "next-step"])
+# The single env's one-call world tick beyond the study's task: scenario events
+# (crashes and mutes make silent and deaf robots, a site change redraws the floor),
+# stubborn robots, relaying beacons, privileged observations.
+ENV_CASES: dict[str, dict[str, Any]] = {
+    **{c: kw for c, kw in CASES.items() if c != "next-step"},
+    "scenario": {"failures": "crash:2@0.5+mute:1@1+motor:1@1.5", "stubborn_share": 0.2,
+                 "site_changes": "2:0.2:0.8", "max_cycles": 60},
+    "scenario-tiles": {"failures": "mute:2@0.3", "site_changes": "1:0.3:0.7", "floor": "tiles",
+                       "comm_range": 0.4, "max_cycles": 60},
+    "privileged": {"privileged_observations": True},
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", list(ENV_CASES))
 def test_one_env_s_one_call_tick_is_the_tick_of_separate_calls(case: str) -> None:
-    kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 40, **CASES[case]}
+    kwargs: dict[str, Any] = {"physics": "fast", "max_cycles": 40, **ENV_CASES[case]}
     n = 2 if case == "edges" else 7
     fused, _ = _episodes(kwargs, True, 130, n)
     plain, _ = _episodes(kwargs, False, 130, n)

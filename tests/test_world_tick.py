@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from reference_tick import tick_by_parts
 
-from swarm_decision_env.batched.group_tick import supports
+from swarm_decision_env.batched.group_tick import supports_world
 from swarm_decision_env.env.parallel_env import BatchStep, SwarmDecisionEnv
 from swarm_decision_env.spaces.actions import SwarmAction
 
@@ -47,7 +47,7 @@ def _rollout(kwargs: dict[str, Any], path: str, ticks: int = 120) -> list[BatchS
         world.step = functools.partial(tick_by_parts, world)  # type: ignore[method-assign]
     actions = _actions(env.config.n_robots, env.config.stigmergy_keys, ticks)
     steps = [env.step_batch(action) for action in actions]
-    assert (env._fused is not False) == (path == "default" and supports(env))
+    assert (env._fused is not False) == (path == "default" and supports_world(env))
     return steps
 
 

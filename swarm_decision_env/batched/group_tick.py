@@ -43,13 +43,13 @@ import numpy as np
 from numba import njit, typed
 
 from swarm_decision_env.config.env_config import EnvConfig
-from swarm_decision_env.core.constants import OPINION_UNDECIDED, WHEEL_DISTANCE
+from swarm_decision_env.core.constants import OPINION_UNDECIDED, TAG_NONE, WHEEL_DISTANCE
 from swarm_decision_env.spaces.actions import SwarmAction
 from swarm_decision_env.spaces.observation import ObservationLayout, fill_observations
-from swarm_decision_env.tasks.decision import DecisionTask, tick_reward
+from swarm_decision_env.tasks.decision import DecisionTask, tick_verdict
 from swarm_decision_env.tasks.metrics import consensus_code, tally_tick
 from swarm_decision_env.world.comms.radio import SWARM_LIST_PERIOD
-from swarm_decision_env.world.comms.stigmergy import builtin_index, deliver_builtin
+from swarm_decision_env.world.comms.stigmergy import MSG_NONE, builtin_index, deliver_builtin
 from swarm_decision_env.world.physics.fast import FastSwarmPhysics, grown_state, step_state
 from swarm_decision_env.world.physics.fast_layout import DONE
 from swarm_decision_env.world.simulator import Readings, World
@@ -58,6 +58,8 @@ from swarm_decision_env.world.tick_kernels import (
     hear_and_sense,
     links_and_packets,
 )
+
+_NO_MASK = np.zeros(0, np.bool_)  # no silent or deaf radio nodes
 
 # Per-copy arrays the group call reads and writes (a tuple per copy, in this order).
 _WORLD_ARRAYS = (
@@ -82,20 +84,106 @@ class CopyEnv(Protocol):
         ...
 
 
-def supports(env: CopyEnv) -> bool:
-    """Whether :class:`GroupTick` can step this env's episodes (else ``step_validated``).
+def supports_world(env: CopyEnv) -> bool:
+    """Whether :class:`EnvTick` can run this env's world tick in one call (else ``World.step``).
 
-    The fast physics backend, the study's task (:class:`DecisionTask` itself),
-    no packet loss, one of the built-in conflict handlers, no privileged
-    observations and no rendering.
+    The fast physics backend, no packet loss (its draws depend on the tick's
+    links), one of the built-in conflict handlers and no rendering; any task
+    (scenarios and custom tasks begin and end the tick in Python around the call).
     """
     cfg = env.config
-    if cfg.physics != "fast" or cfg.packet_loss > 0.0 or cfg.privileged_observations:
-        return False
-    if cfg.render_mode is not None or type(env.task) is not DecisionTask:
+    if cfg.physics != "fast" or cfg.packet_loss > 0.0 or cfg.render_mode is not None:
         return False
     world = env.world
     return world is None or builtin_index(world.stigmergy.delivery) is not None
+
+
+def supports(env: CopyEnv) -> bool:
+    """Whether :class:`GroupTick` can step this env's episodes (else ``step_validated``).
+
+    What :func:`supports_world` needs, the study's task (:class:`DecisionTask`
+    itself, which the call ends the tick with) and no privileged observations
+    (the call packs the on-board fields only).
+    """
+    cfg = env.config
+    if cfg.privileged_observations or type(env.task) is not DecisionTask:
+        return False
+    return supports_world(env)
+
+
+# The tick's parameters, one named record per group (a structured array of one
+# row): the world's (drive, physics, sensing), then the task's.
+TICK_PARAMS = np.dtype([
+    ("max_speed", np.float64), ("dt", np.float64), ("bias", np.float64), ("face", np.float64),
+    ("length", np.float64), ("cell", np.float64), ("half", np.float64), ("wall", np.float64),
+    ("reach", np.float64), ("edge", np.float64), ("tile_size", np.float64),
+    ("beacon_range", np.float64), ("substeps", np.int64), ("cells_x", np.int64),
+    ("handler", np.int64), ("inside_miss", np.bool_), ("light_quirk", np.bool_),
+    # The task: the study's end of tick runs in the call only where study_task is set.
+    ("study_task", np.bool_), ("reward_time", np.float64), ("reward_avoidance", np.float64),
+    ("reward_conflict", np.float64), ("reward_byte", np.float64),
+    ("reward_correct", np.float64), ("reward_wrong", np.float64), ("better", np.int64),
+    ("max_cycles", np.int64),
+])  # fmt: skip
+
+
+def tick_params(env: CopyEnv, study_task: bool) -> np.ndarray:
+    """The tick's parameter record of a reset env, shape (1,) of :data:`TICK_PARAMS`.
+
+    Args:
+        env: The env (fast physics, a built-in conflict handler: :func:`supports`).
+        study_task: Whether the call ends the tick with the study's task
+            (:class:`DecisionTask` itself); else the env's task ends it in Python.
+    """
+    world = env.world
+    assert world is not None
+    cfg, arena, ph = env.config, world.arena, world.physics
+    assert isinstance(ph, FastSwarmPhysics)
+    handler = builtin_index(world.stigmergy.delivery)
+    assert handler is not None  # supports() took only built-in handlers
+    params = np.zeros(1, TICK_PARAMS)
+    row = params[0]
+    row["max_speed"], row["dt"], row["bias"] = cfg.max_speed, ph.dt, ph.bias_coef
+    row["face"], row["length"], row["cell"] = ph.face, ph.length, ph.cell
+    row["half"], row["wall"], row["reach"] = arena.half, arena.wall_face, world.sensing_reach
+    row["edge"], row["tile_size"], row["beacon_range"] = (
+        arena.zone_edge, cfg.tile_size, arena.beacon_range
+    )
+    row["substeps"], row["cells_x"], row["handler"] = ph.substeps, ph.cells_x, handler
+    row["inside_miss"], row["light_quirk"] = world.inside_miss, world.light_quirk
+    row["study_task"] = study_task
+    row["reward_time"], row["reward_avoidance"] = cfg.reward_time, cfg.reward_avoidance
+    row["reward_conflict"], row["reward_byte"] = cfg.reward_conflict, cfg.reward_radio_byte
+    row["reward_correct"], row["reward_wrong"] = cfg.reward_correct, cfg.reward_wrong
+    row["better"], row["max_cycles"] = env.task.tracker.better, cfg.max_cycles
+    return params
+
+
+@njit(cache=True)
+def _mask_links(
+    indptr: np.ndarray, indices: np.ndarray, silent: np.ndarray, deaf: np.ndarray,
+    o_tag: np.ndarray, o_type: np.ndarray, o_bytes: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """The links' lost flags of silent senders and deaf receivers (``Radio.losses``, no loss).
+
+    A silent node's packet is emptied; ``silent`` and ``deaf`` are masks over
+    the radio nodes, or empty for none.
+    """
+    lost = np.zeros(indices.shape[0], np.bool_)
+    if silent.shape[0]:
+        for i in range(silent.shape[0]):
+            if silent[i]:
+                o_tag[i] = TAG_NONE
+                o_type[i, :] = MSG_NONE
+                o_bytes[i] = 0
+        for q in range(indices.shape[0]):
+            lost[q] = silent[indices[q]]
+    if deaf.shape[0]:
+        for r in range(indptr.shape[0] - 1):
+            if deaf[r]:
+                for q in range(indptr[r], indptr[r + 1]):
+                    lost[q] = True
+    return lost
 
 
 def _copy_arrays(env: CopyEnv) -> dict[str, np.ndarray]:
@@ -125,9 +213,9 @@ def _copy_tick(
     a_put_value: np.ndarray, a_get: np.ndarray, a_opinion: np.ndarray, u: np.ndarray,
     u_rows: np.ndarray, arrays: typed.List, states: typed.List,
     world_ticks: np.ndarray, task_ticks: np.ndarray, consensus: np.ndarray,
-    conflicts_before: np.ndarray, relay_budgets: np.ndarray, scalars: np.ndarray,
-    ints: np.ndarray, light: np.ndarray, beacons: np.ndarray, beacon_zone: np.ndarray,
-    offsets: np.ndarray, obs: np.ndarray,
+    conflicts_before: np.ndarray, relay_budgets: np.ndarray, params: np.ndarray,
+    silent: np.ndarray, deaf: np.ndarray, light: np.ndarray, beacons: np.ndarray,
+    beacon_zone: np.ndarray, offsets: np.ndarray, obs: np.ndarray,
     i_avoiding: np.ndarray, i_contact: np.ndarray, i_conflicts: np.ndarray,
     i_opinion: np.ndarray, i_zone: np.ndarray, reward: np.ndarray, terminated: np.ndarray,
     truncated: np.ndarray,
@@ -135,18 +223,24 @@ def _copy_tick(
     """One copy's whole tick: group index ``j``, vector env copy ``k`` (its rows and flags).
 
     ``resume_substep`` >= 0 resumes the physics step there (after a buffer
-    grew), else the tick starts. Returns the physics status and substep, then
-    the tick's readings (proximity, contact, light, ground, beacon zone, zone,
-    avoidance: empty unless the status is done).
+    grew), else the tick starts. ``params`` is the group's :data:`TICK_PARAMS`
+    record; ``silent`` and ``deaf`` mask radio nodes (empty: none). With
+    ``study_task`` the call ends the tick with the study's task (tally,
+    consensus, :func:`~swarm_decision_env.tasks.decision.tick_verdict`) into
+    the copy's counters, reward and flags; without it the caller's task ends
+    it. Returns the physics status and substep, then the tick's readings
+    (proximity, contact, light, ground, beacon zone, zone, avoidance: empty
+    unless the status is done).
     """
-    (max_speed, dt, bias, face, length, cell, half, wall, reach, edge, tile_size,
-     beacon_range, r_time, r_avoid, r_conflict, r_byte, r_correct, r_wrong) = (
-        scalars[0], scalars[1], scalars[2], scalars[3], scalars[4], scalars[5], scalars[6],
-        scalars[7], scalars[8], scalars[9], scalars[10], scalars[11], scalars[12],
-        scalars[13], scalars[14], scalars[15], scalars[16], scalars[17],
+    p = params[0]
+    max_speed, dt, bias, face, length, cell = (
+        p.max_speed, p.dt, p.bias, p.face, p.length, p.cell
     )  # fmt: skip
-    substeps, cells_x, handler, inside_miss, light_quirk, better, max_cycles = (
-        ints[0], ints[1], ints[2], ints[3] != 0, ints[4] != 0, ints[5], ints[6]
+    half, wall, reach, edge, tile_size, beacon_range = (
+        p.half, p.wall, p.reach, p.edge, p.tile_size, p.beacon_range
+    )  # fmt: skip
+    substeps, cells_x, handler, inside_miss, light_quirk = (
+        p.substeps, p.cells_x, p.handler, p.inside_miss, p.light_quirk
     )  # fmt: skip
     a, b = rows[k], rows[k + 1]
     n = b - a
@@ -187,7 +281,7 @@ def _copy_tick(
         node_pos, ranges, n, half, budgets, bc_pending, bc_tag, bc_value, q_type, q_value,
         q_ts, q_writer, o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
     )  # fmt: skip
-    lost = np.zeros(indices.shape[0], np.bool_)
+    lost = _mask_links(indptr, indices, silent, deaf, o_tag, o_type, o_bytes)
     args = (indptr, indices, lost, o_type, o_svalue, o_ts, o_writer, known, value, ts,
             writer, conflicts, q_type, q_value, q_ts, q_writer)  # fmt: skip
     deliver_builtin(handler, *args)
@@ -197,22 +291,19 @@ def _copy_tick(
         tiles, edge, tile_size, beacons, beacon_zone, beacon_range,
     )  # fmt: skip
     world_ticks[j] += 1
-    # The study's task: DecisionTask.end_tick with MetricsTracker.update.
-    task_ticks[j] += 1
-    cons = consensus_code(a_opinion[a:b])
-    consensus[j] = cons
-    cb = conflicts_before[j]
-    avoiders, sent = tally_tick(avoiding, o_bytes, avoid_ticks, bytes_sent)
-    ca = 0
-    for i in range(n):
-        ca += conflicts[i]
-    r = tick_reward(r_time, r_avoid, r_conflict, r_byte, n, avoiders, ca - cb, sent)
-    done = cons != OPINION_UNDECIDED
-    if done and better != OPINION_UNDECIDED:
-        r += r_correct if cons == better else r_wrong
-    reward[k] = r
-    terminated[k] = done
-    truncated[k] = not done and task_ticks[j] >= max_cycles
+    if p.study_task:  # DecisionTask.end_tick with MetricsTracker.update
+        task_ticks[j] += 1
+        cons = consensus_code(a_opinion[a:b])
+        consensus[j] = cons
+        avoiders, sent = tally_tick(avoiding, o_bytes, avoid_ticks, bytes_sent)
+        ca = 0
+        for i in range(n):
+            ca += conflicts[i]
+        reward[k], terminated[k], truncated[k] = tick_verdict(
+            p.reward_time, p.reward_avoidance, p.reward_conflict, p.reward_byte,
+            p.reward_correct, p.reward_wrong, n, avoiders, ca - conflicts_before[j], sent,
+            cons != OPINION_UNDECIDED, cons, p.better, task_ticks[j], p.max_cycles,
+        )  # fmt: skip
     view = obs[a:b]
     fill_observations(view, offsets, proximity, lights, ground, beacon, heard, known[:n],
                       value[:n], ts[:n])  # fmt: skip
@@ -232,9 +323,9 @@ def _group_step(
     a_put_value: np.ndarray, a_get: np.ndarray, a_opinion: np.ndarray, u: np.ndarray,
     u_rows: np.ndarray, arrays: typed.List, states: typed.List,
     world_ticks: np.ndarray, task_ticks: np.ndarray, consensus: np.ndarray,
-    conflicts_before: np.ndarray, relay_budgets: np.ndarray, scalars: np.ndarray,
-    ints: np.ndarray, light: np.ndarray, beacons: np.ndarray, beacon_zone: np.ndarray,
-    offsets: np.ndarray, obs: np.ndarray,
+    conflicts_before: np.ndarray, relay_budgets: np.ndarray, params: np.ndarray,
+    silent: np.ndarray, deaf: np.ndarray, light: np.ndarray, beacons: np.ndarray,
+    beacon_zone: np.ndarray, offsets: np.ndarray, obs: np.ndarray,
     i_avoiding: np.ndarray, i_contact: np.ndarray, i_conflicts: np.ndarray,
     i_opinion: np.ndarray, i_zone: np.ndarray, reward: np.ndarray, terminated: np.ndarray,
     truncated: np.ndarray,
@@ -252,8 +343,8 @@ def _group_step(
         status, s, _, _, _, _, _, _, _ = _copy_tick(
             j, resume, copies[j], rows, a_move, a_broadcast,
             a_belief, a_put, a_put_value, a_get, a_opinion, u, u_rows, arrays, states,
-            world_ticks, task_ticks, consensus, conflicts_before, relay_budgets, scalars, ints,
-            light, beacons, beacon_zone, offsets, obs, i_avoiding, i_contact, i_conflicts,
+            world_ticks, task_ticks, consensus, conflicts_before, relay_budgets, params, silent,
+            deaf, light, beacons, beacon_zone, offsets, obs, i_avoiding, i_contact, i_conflicts,
             i_opinion, i_zone, reward, terminated, truncated,
         )  # fmt: skip
         if status != DONE:
@@ -273,12 +364,16 @@ class GroupTick:
         envs: The group's copies (reset before each :meth:`refresh`).
         copies: Each env's copy index in the vector env (its rows and flags).
         rows: Row offsets of every copy of the vector env, shape (K + 1,).
+        study_task: Whether the call ends each tick with the study's task
+            (:class:`DecisionTask`); :class:`EnvTick` clears it for other tasks.
     """
 
     def __init__(
-        self, envs: Sequence[CopyEnv], copies: Sequence[int], rows: np.ndarray
-    ) -> None:
+        self, envs: Sequence[CopyEnv], copies: Sequence[int], rows: np.ndarray,
+        study_task: bool = True,
+    ) -> None:  # fmt: skip
         """Keep the envs; their arrays are gathered at each :meth:`refresh`."""
+        self.study_task = study_task
         self.envs = list(envs)
         self.copies = np.asarray(copies, np.int64)
         self.rows = np.asarray(rows, np.int64)
@@ -331,9 +426,10 @@ class GroupTick:
         env = self.envs[j]
         assert env.world is not None
         env.world.ticks = int(self.world_ticks[j])
-        tracker = env.task.tracker
-        tracker.ticks = int(self.task_ticks[j])
-        tracker.consensus = int(self.consensus[j])
+        if self.study_task:  # else the env's task keeps its own tracker's counters
+            tracker = env.task.tracker
+            tracker.ticks = int(self.task_ticks[j])
+            tracker.consensus = int(self.consensus[j])
         physics = self.physics_of(env)
         physics.positions = physics.state.pos.copy()
         physics.headings = physics.state.ang.copy()
@@ -341,19 +437,8 @@ class GroupTick:
     def _constants(self, env: CopyEnv) -> None:
         world = env.world
         assert world is not None
-        cfg, arena, ph = env.config, world.arena, self.physics_of(env)
-        handler = builtin_index(world.stigmergy.delivery)
-        assert handler is not None  # supports() took only built-in handlers
-        self.scalars = np.array([
-            cfg.max_speed, ph.dt, ph.bias_coef, ph.face, ph.length, ph.cell, arena.half,
-            arena.wall_face, world.sensing_reach, arena.zone_edge, cfg.tile_size,
-            arena.beacon_range, cfg.reward_time, cfg.reward_avoidance, cfg.reward_conflict,
-            cfg.reward_radio_byte, cfg.reward_correct, cfg.reward_wrong,
-        ], np.float64)  # fmt: skip
-        self.ints = np.array([
-            ph.substeps, ph.cells_x, handler, world.inside_miss, world.light_quirk,
-            env.task.tracker.better, cfg.max_cycles,
-        ], np.int64)  # fmt: skip
+        arena = world.arena
+        self.params = tick_params(env, self.study_task)
         self.relay_budgets = np.array(world.relay_budgets, np.int64)
         assert len(world.relay_budgets) == SWARM_LIST_PERIOD
         self.light, self.beacons, self.beacon_zone = arena.light, arena.beacons, arena.beacon_zone
@@ -387,8 +472,8 @@ class GroupTick:
                 shared["action_broadcast"], shared["action_belief"], shared["action_put"],
                 shared["action_put_value"], shared["action_get"], shared["action_opinion"],
                 u, u_rows, self.arrays, self.states, self.world_ticks, self.task_ticks,
-                self.consensus, self.conflicts_before, self.relay_budgets, self.scalars,
-                self.ints, self.light, self.beacons, self.beacon_zone, self.offsets,
+                self.consensus, self.conflicts_before, self.relay_budgets, self.params,
+                _NO_MASK, _NO_MASK, self.light, self.beacons, self.beacon_zone, self.offsets,
                 shared["obs"], shared["avoiding"], shared["contact"], shared["conflicts"],
                 shared["opinion"], shared["zone"], shared["reward"], shared["terminated"],
                 shared["truncated"],
@@ -408,14 +493,19 @@ class GroupTick:
 
 
 class EnvTick:
-    """One env's whole tick in one compiled call: ``step_validated``'s fast path.
+    """One env's world tick in one compiled call: ``step_validated``'s fast path.
 
     A group of one (:func:`_copy_tick`, the vector env's per-copy tick), for
-    the single env of :func:`supports`, with everything a caller can read
-    kept current after every tick: the world's and the tracker's counters,
-    the physics' ``positions`` and ``headings`` (:meth:`GroupTick.sync`) and
-    ``world.readings``. Build it after the env's reset; a physics rebuilt
-    mid-episode (``World.move_robots``) is picked up at the next tick.
+    the single env of :func:`supports_world`, with everything a caller can
+    read kept current after every tick: the world's counters, the physics'
+    ``positions`` and ``headings`` (:meth:`GroupTick.sync`) and
+    ``world.readings``. With the study's task (:class:`DecisionTask` itself)
+    the call also ends the tick (tally, consensus, reward and flags, and the
+    tracker's counters); with any other task the env's task begins and ends
+    the tick in Python around the call, reading ``world.silent`` /
+    ``world.deaf`` here and refreshing the floor after a site change. Build
+    it after the env's reset; a physics rebuilt mid-episode
+    (``World.move_robots``) is picked up at the next tick.
 
     Args:
         env: The env, reset.
@@ -428,27 +518,42 @@ class EnvTick:
         n = env.config.n_robots
         self.world = world
         self.physics = world.physics
-        self.group = GroupTick([env], [0], np.array([0, n], np.int64))
+        self.study_task = type(env.task) is DecisionTask
+        self.group = GroupTick([env], [0], np.array([0, n], np.int64), self.study_task)
         self.group.refresh()
+        self._floor = (world.floor.rho, world.floor.tiles)
         self.obs = np.empty((n, env.layout.size), np.float32)
         # The group's per-robot info rows: the tick's readings give them here.
         self._info = (np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.int64),
                       np.empty(n, np.int8), np.empty(n, np.int8))  # fmt: skip
         self._flags = (np.zeros(1), np.zeros(1, np.bool_), np.zeros(1, np.bool_))
+        self._relay_pad = np.zeros(world.relays, np.bool_)
+
+    def _mask(self, mask: np.ndarray | None) -> np.ndarray:
+        """A task's robot mask over the radio nodes (relaying beacons never silent or deaf)."""
+        if mask is None:
+            return _NO_MASK
+        return np.concatenate([mask, self._relay_pad]) if self._relay_pad.shape[0] else mask
 
     def step(self, action: SwarmAction) -> tuple[float, bool, bool]:
         """Run one tick with a validated action; observations go to :attr:`obs`.
 
         Returns:
-            The team reward, terminated and truncated.
+            The team reward, terminated and truncated: the study's task's
+            verdict (without it: 0.0, False, False, the task's to give).
         """
         world, group = self.world, self.group
-        if world.physics is not self.physics:  # rebuilt mid-episode: gather it again
+        floor = world.floor
+        if (world.physics is not self.physics or floor.rho is not self._floor[0]
+                or floor.tiles is not self._floor[1]):  # fmt: skip
+            # rebuilt mid-episode, or a site change redrew the floor: gather it again
             self.physics = world.physics
+            self._floor = (floor.rho, floor.tiles)
             group.refresh(0)
         if group.draws:  # the floor's draws, from the env's generator
             group.rngs[0].random(out=group.draw_views[0])
         reward, terminated, truncated = self._flags
+        silent, deaf = self._mask(world.silent), self._mask(world.deaf)
         resume = -1
         while True:
             status, substep, proximity, contact, light, ground, beacon, zone, avoiding = (
@@ -457,9 +562,9 @@ class EnvTick:
                     action.put, action.put_value, action.get, action.opinion, group.u,
                     group.u_rows, group.arrays, group.states, group.world_ticks,
                     group.task_ticks, group.consensus, group.conflicts_before,
-                    group.relay_budgets, group.scalars, group.ints, group.light, group.beacons,
-                    group.beacon_zone, group.offsets, self.obs, *self._info, reward,
-                    terminated, truncated,
+                    group.relay_budgets, group.params, silent, deaf, group.light,
+                    group.beacons, group.beacon_zone, group.offsets, self.obs, *self._info,
+                    reward, terminated, truncated,
                 )
             )  # fmt: skip
             if status == DONE:
@@ -471,4 +576,6 @@ class EnvTick:
             resume = substep
         group.sync(0)
         world.readings = Readings(proximity, light, ground, beacon, contact, avoiding, zone)
+        if not self.study_task:
+            return 0.0, False, False
         return float(reward[0]), bool(terminated[0]), bool(truncated[0])

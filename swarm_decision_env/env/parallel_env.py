@@ -10,7 +10,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle, seeding
 from pettingzoo import ParallelEnv
 
-from swarm_decision_env.batched.group_tick import EnvTick, supports
+from swarm_decision_env.batched.group_tick import EnvTick, supports_world
 from swarm_decision_env.config.env_config import EnvConfig
 from swarm_decision_env.core.constants import OPINION_NAMES, ZONE_NAMES
 from swarm_decision_env.spaces.actions import SwarmAction, action_space
@@ -202,7 +202,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         self._observation_spaces: dict[str, spaces.Box] = {}
         self._action_spaces: dict[str, spaces.Dict] = {}
         # step_validated's one-call tick (group_tick.EnvTick), built at the first
-        # step of an episode where group_tick.supports the env; False: not this episode.
+        # step of an episode where group_tick.supports_world the env; False: not this episode.
         self._fused: EnvTick | Literal[False] | None = None
 
     # One space object per agent, as PettingZoo asks, cached on the instance:
@@ -346,7 +346,7 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
                 f"expected ({self.config.n_robots}, 2)"
             )
         if self._fused is None:  # the episode's first step: can its tick be one call?
-            self._fused = EnvTick(self) if supports(self) else False
+            self._fused = EnvTick(self) if supports_world(self) else False
         if self._fused is not False:
             return self._step_fused(self._fused, action)
         action = self.task.begin_tick(world, action)
@@ -370,22 +370,36 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
         return batch
 
     def _step_fused(self, fused: EnvTick, action: SwarmAction) -> BatchStep:
-        # step_validated's tick in one compiled call: the same kernels, task and
-        # packing, in the same order (bit for bit, tested); the study's task has
-        # no begin_tick events and records nothing of its own.
+        # step_validated's world tick in one compiled call: the same kernels, task and
+        # packing, in the same order (bit for bit, tested). The study's task ends the
+        # tick inside the call (it has no begin_tick events and records nothing of its
+        # own); any other task begins and ends it here, as around World.step.
         world = self.world
         assert world is not None
+        study = fused.study_task
+        if not study:
+            action = self.task.begin_tick(world, action)
+            conflicts_before = total(world.replicas.conflicts)
         position_before, heading_before = world.positions, world.headings  # replaced, not written
         reward, terminated, truncated = fused.step(action)
         self._displacement = world.positions - position_before
         self._heading_change = world.headings - heading_before
+        avoid = world.readings.avoiding
         episode = None
-        if terminated or truncated:
-            episode = self.task.summary(world)
+        if study:
+            if terminated or truncated:
+                episode = self.task.summary(world)
+        else:
+            verdict = self.task.end_tick(world, action, avoid, conflicts_before)
+            reward, terminated, truncated = verdict.reward, verdict.terminated, verdict.truncated
+            episode = verdict.episode
+        if episode is not None:
             self.agents = []
+        # Privileged observations hold fields the call does not pack: packed here.
+        observations = None if self.config.privileged_observations else fused.obs.copy()
         batch = self._batch(
-            action.opinion, reward, terminated, truncated, world.readings.avoiding, episode,
-            observations=fused.obs.copy(),
+            action.opinion, reward, terminated, truncated, avoid, episode,
+            observations=observations,
         )  # fmt: skip
         self._last = batch
         return batch

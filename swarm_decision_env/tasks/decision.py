@@ -50,6 +50,42 @@ def tick_reward(
             + radio_byte * float(sent) / n)  # fmt: skip
 
 
+@njit(cache=True)
+def tick_verdict(
+    time: float, avoidance: float, conflict: float, radio_byte: float, correct_bonus: float,
+    wrong_penalty: float, n: int, avoiders: int, new_conflicts: int, sent: int, final: bool,
+    consensus: int, better: int, ticks: int, max_cycles: int,
+) -> tuple[float, bool, bool]:  # fmt: skip
+    """The task's verdict on a tick: reward, terminated, truncated (the one formula).
+
+    :meth:`DecisionTask.end_tick` calls it, and so does the one-call tick of
+    :mod:`swarm_decision_env.batched.group_tick`.
+
+    Args:
+        time: ``reward_time``, per tick (see :func:`tick_reward`).
+        avoidance: ``reward_avoidance``, per robot avoiding, over ``n``.
+        conflict: ``reward_conflict``, per new stigmergy conflict, over ``n``.
+        radio_byte: ``reward_radio_byte``, per byte sent, over ``n``.
+        correct_bonus: ``reward_correct``, added when a final consensus is the
+            better zone.
+        wrong_penalty: ``reward_wrong``, added when it is the other zone.
+        n: Robots.
+        avoiders: Robots avoiding this tick.
+        new_conflicts: Conflicts counted this tick, over the swarm.
+        sent: Bytes sent this tick, over the swarm.
+        final: Whether this tick's consensus ends the episode (the task's
+            :meth:`DecisionTask.is_final`).
+        consensus: This tick's consensus (OPINION_UNDECIDED: none).
+        better: The better zone; OPINION_UNDECIDED when neither is (no bonus).
+        ticks: Ticks completed, this one included.
+        max_cycles: The episode's tick limit.
+    """
+    reward = tick_reward(time, avoidance, conflict, radio_byte, n, avoiders, new_conflicts, sent)
+    if final and better != OPINION_UNDECIDED:
+        reward += correct_bonus if consensus == better else wrong_penalty
+    return reward, final, not final and ticks >= max_cycles
+
+
 @dataclass(frozen=True)
 class TaskStep:
     """The task's verdict on one tick.
@@ -150,16 +186,14 @@ class DecisionTask:
         sent = world.radio.outbox.bytes
         avoiders, sent_total = tracker.update(avoid, sent, self.consensus(action.opinion))
         self.record(world, action)
-        n = cfg.n_robots
-        reward = tick_reward(
-            cfg.reward_time, cfg.reward_avoidance, cfg.reward_conflict, cfg.reward_radio_byte, n,
-            avoiders, total(world.replicas.conflicts) - conflicts_before, sent_total,
+        reward, terminated, truncated = tick_verdict(
+            cfg.reward_time, cfg.reward_avoidance, cfg.reward_conflict, cfg.reward_radio_byte,
+            cfg.reward_correct, cfg.reward_wrong, cfg.n_robots, avoiders,
+            total(world.replicas.conflicts) - conflicts_before, sent_total,
+            self.is_final(tracker.consensus), tracker.consensus, tracker.better, tracker.ticks,
+            cfg.max_cycles,
         )  # fmt: skip
-        terminated = self.is_final(tracker.consensus)
-        correct = tracker.correct()
-        if terminated and correct is not None:  # None: no zone is better
-            reward += cfg.reward_correct if correct else cfg.reward_wrong
-        truncated = not terminated and tracker.ticks >= cfg.max_cycles
+        reward, terminated, truncated = float(reward), bool(terminated), bool(truncated)
         episode = self.summary(world) if terminated or truncated else None
         return TaskStep(reward=reward, terminated=terminated, truncated=truncated, episode=episode)
 

@@ -40,6 +40,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from swarm_decision_env.config.env_config import EnvConfig
 from swarm_decision_env.config.scenario_config import (
@@ -83,6 +84,79 @@ def task_for(config: EnvConfig) -> type[DecisionTask]:
     return ScenarioTask if scenario_active(config) else DecisionTask
 
 
+@njit(cache=True)
+def override_actions(
+    stubborn: np.ndarray, zone: int, put_now: bool, key: int, failed: np.ndarray,
+    frozen: np.ndarray, move: np.ndarray, broadcast: np.ndarray, belief: np.ndarray,
+    put: np.ndarray, put_value: np.ndarray, get: np.ndarray, opinion: np.ndarray,
+) -> None:  # fmt: skip
+    """Override the stubborn and failed robots' actions of one tick, in place.
+
+    A stubborn robot declares ``zone``, broadcasts it with belief 1 (except on
+    its put ticks, ``put_now``: a packet holds one broadcast or two stigmergy
+    messages, the broadcast first, so its PUT would never be sent) and puts 1
+    for the zone's ``key`` on its put ticks. A crashed or motor-failed robot
+    stands still; a crashed or mute one broadcasts nothing; a crashed one puts
+    and gets nothing and declares its ``frozen`` opinion.
+    """
+    keys = put.shape[1]
+    for i in range(stubborn.shape[0]):
+        if stubborn[i]:
+            opinion[i] = zone
+            broadcast[i] = 0 if put_now else zone
+            belief[i] = 1.0
+            for k in range(keys):
+                put[i, k] = put_now
+                put_value[i, k] = 1.0 if k == key else 0.0
+        f = failed[i]
+        if f == CRASHED or f == MOTOR:
+            move[i, 0] = 0.0
+            move[i, 1] = 0.0
+        if f == CRASHED or f == MUTE:
+            broadcast[i] = 0
+        if f == CRASHED:
+            for k in range(keys):
+                put[i, k] = False
+                get[i, k] = False
+            opinion[i] = frozen[i]
+
+
+@njit(cache=True)
+def voters_consensus(opinions: np.ndarray, voters: np.ndarray) -> int:
+    """The opinion every voter declares, or OPINION_UNDECIDED (``consensus_of`` on the voters).
+
+    Raises:
+        IndexError: If no robot votes.
+    """
+    first = -1
+    for i in range(opinions.shape[0]):
+        if not voters[i]:
+            continue
+        if first == -1:
+            first = opinions[i]
+            if first == OPINION_UNDECIDED:
+                return OPINION_UNDECIDED
+        elif opinions[i] != first:
+            return OPINION_UNDECIDED
+    if first == -1:
+        raise IndexError("consensus of no opinions")
+    return first
+
+
+@njit(cache=True)
+def voter_shares(
+    opinion: np.ndarray, zone: np.ndarray, voters: np.ndarray, better: int, better_zone: int
+) -> tuple[int, int, int]:
+    """Voters, voters declaring ``better`` and voters standing in ``better_zone``."""
+    count = declared = present = 0
+    for i in range(opinion.shape[0]):
+        if voters[i]:
+            count += 1
+            declared += opinion[i] == better
+            present += zone[i] == better_zone
+    return count, declared, present
+
+
 class ScenarioTask(DecisionTask):
     """The study's task with site changes, failures and stubborn robots.
 
@@ -106,6 +180,7 @@ class ScenarioTask(DecisionTask):
         n = self.config.n_robots
         self.stubborn = stubborn
         self.failed = np.zeros(n, np.int8)
+        self._any_failed = False
         self._rho = (self.config.rho_a, self.config.rho_b)
         self._frozen = np.zeros(n, np.int8)
         self._last_opinion = np.zeros(n, np.int8)
@@ -164,7 +239,7 @@ class ScenarioTask(DecisionTask):
 
     def consensus(self, opinions: np.ndarray) -> int:
         """The voters' consensus this tick; remembers the tick each consensus run began."""
-        consensus = super().consensus(opinions)
+        consensus = int(voters_consensus(opinions, self._voters))
         if consensus != self.tracker.consensus:
             self._consensus_since = self.tick  # the index of the tick being scored
         return consensus
@@ -178,10 +253,13 @@ class ScenarioTask(DecisionTask):
         for failure, victims in zip(self.failures, self.victims, strict=True):
             if failure.tick == tick:
                 self._fail(world, failure, victims)
-        if self.n_stubborn:
-            self._override_stubborn(action, tick)
-        if self.failed.any():
-            self._override_failed(action)
+        if self.n_stubborn or self._any_failed:
+            key = key_of(self.stubborn_zone) if self.n_stubborn else -1
+            override_actions(
+                self.stubborn, self.stubborn_zone, tick % self.config.stubborn_put_period == 0,
+                key, self.failed, self._frozen, action.move, action.broadcast, action.belief,
+                action.put, action.put_value, action.get, action.opinion,
+            )  # fmt: skip
         return action
 
     def _change_sites(self, world: World, change: SiteChange) -> None:
@@ -193,48 +271,23 @@ class ScenarioTask(DecisionTask):
     def _fail(self, world: World, failure: Failure, victims: np.ndarray) -> None:
         code = FAILURE_CODES[failure.kind]
         self.failed[victims] = code
+        self._any_failed = bool(self.failed.any())
         self._frozen[victims] = self._last_opinion[victims]
         self._voters = ~self.stubborn & (self.failed == HEALTHY)
         world.silent = self.failed == CRASHED
         world.silent |= self.failed == MUTE
         world.deaf = self.failed == CRASHED
 
-    def _override_stubborn(self, action: SwarmAction, tick: int) -> None:
-        mask = self.stubborn
-        zone = self.stubborn_zone
-        put_now = tick % self.config.stubborn_put_period == 0
-        action.opinion[mask] = zone
-        # A packet holds one broadcast or two stigmergy messages, the broadcast first: on
-        # its put ticks the robot does not broadcast, or its PUT would never be sent.
-        action.broadcast[mask] = 0 if put_now else zone
-        action.belief[mask] = 1.0
-        action.put[mask] = put_now
-        values = np.zeros(self.config.stigmergy_keys)
-        key = key_of(zone)
-        if key < values.shape[0]:
-            values[key] = 1.0
-        action.put_value[mask] = values
-
-    def _override_failed(self, action: SwarmAction) -> None:
-        failed = self.failed
-        still = (failed == CRASHED) | (failed == MOTOR)
-        action.move[still] = 0.0
-        quiet = (failed == CRASHED) | (failed == MUTE)
-        action.broadcast[quiet] = 0
-        crashed = failed == CRASHED
-        action.put[crashed] = False
-        action.get[crashed] = False
-        action.opinion[crashed] = self._frozen[crashed]
-
     def record(self, world: World, action: SwarmAction) -> None:
         """Record the tick's scenario measures: shares on the better site, re-convergence."""
         self._last_opinion = action.opinion.copy()
         better = self.better_zone()
-        voters = self._voters
-        count = int(voters.sum())
         if better != OPINION_UNDECIDED:
-            declared = float(np.count_nonzero(action.opinion[voters] == better)) / count
-            present = float(np.count_nonzero(world.zones()[voters] == zone_of(better))) / count
+            count, n_declared, n_present = voter_shares(
+                action.opinion, world.readings.zone, self._voters, better, zone_of(better)
+            )
+            declared = float(n_declared) / count
+            present = float(n_present) / count
         else:
             declared = present = float("nan")
         self._declared_better.append(declared)

@@ -528,12 +528,19 @@ class EnvTick:
                       np.empty(n, np.int8), np.empty(n, np.int8))  # fmt: skip
         self._flags = (np.zeros(1), np.zeros(1, np.bool_), np.zeros(1, np.bool_))
         self._relay_pad = np.zeros(world.relays, np.bool_)
+        # Buffers over the radio nodes for the task's silent and deaf robots.
+        self._node_masks = {"silent": np.zeros(n + world.relays, np.bool_),
+                            "deaf": np.zeros(n + world.relays, np.bool_)}  # fmt: skip
 
-    def _mask(self, mask: np.ndarray | None) -> np.ndarray:
+    def _mask(self, name: str, mask: np.ndarray | None) -> np.ndarray:
         """A task's robot mask over the radio nodes (relaying beacons never silent or deaf)."""
         if mask is None:
             return _NO_MASK
-        return np.concatenate([mask, self._relay_pad]) if self._relay_pad.shape[0] else mask
+        if not self._relay_pad.shape[0]:
+            return np.ascontiguousarray(mask, np.bool_)
+        nodes = self._node_masks[name]
+        nodes[: mask.shape[0]] = mask  # read every tick: a task may change its mask in place
+        return nodes
 
     def step(self, action: SwarmAction) -> tuple[float, bool, bool]:
         """Run one tick with a validated action; observations go to :attr:`obs`.
@@ -553,7 +560,7 @@ class EnvTick:
         if group.draws:  # the floor's draws, from the env's generator
             group.rngs[0].random(out=group.draw_views[0])
         reward, terminated, truncated = self._flags
-        silent, deaf = self._mask(world.silent), self._mask(world.deaf)
+        silent, deaf = self._mask("silent", world.silent), self._mask("deaf", world.deaf)
         resume = -1
         while True:
             status, substep, proximity, contact, light, ground, beacon, zone, avoiding = (

@@ -171,7 +171,7 @@ class ScenarioTask(DecisionTask):
         self.changes: tuple[SiteChange, ...] = site_schedule(str(config.site_changes), tps)
         self.failures: tuple[Failure, ...] = failure_plan(str(config.failures), tps)
         self.n_stubborn = share_count(config.stubborn_share, config.n_robots)
-        self.stubborn_zone = self._stubborn_zone()
+        self.stubborn_zone = int(self._stubborn_zone())  # a plain int: kernels read it
         self.victims: list[np.ndarray] = []  # per failure, the robots it strikes
         self._start(np.zeros(config.n_robots, np.bool_))
 
@@ -254,7 +254,7 @@ class ScenarioTask(DecisionTask):
             if failure.tick == tick:
                 self._fail(world, failure, victims)
         if self.n_stubborn or self._any_failed:
-            key = key_of(self.stubborn_zone) if self.n_stubborn else -1
+            key = int(key_of(self.stubborn_zone)) if self.n_stubborn else -1
             override_actions(
                 self.stubborn, self.stubborn_zone, tick % self.config.stubborn_put_period == 0,
                 key, self.failed, self._frozen, action.move, action.broadcast, action.belief,
@@ -284,7 +284,7 @@ class ScenarioTask(DecisionTask):
         better = self.better_zone()
         if better != OPINION_UNDECIDED:
             count, n_declared, n_present = voter_shares(
-                action.opinion, world.readings.zone, self._voters, better, zone_of(better)
+                action.opinion, world.readings.zone, self._voters, better, int(zone_of(better))
             )
             declared = float(n_declared) / count
             present = float(n_present) / count

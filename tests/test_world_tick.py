@@ -35,6 +35,17 @@ def _actions(n: int, keys: int, ticks: int) -> list[SwarmAction]:
     ]
 
 
+def _custom_handler() -> Any:
+    from numba import njit
+
+    @njit
+    def keep_writer_order(local_value: float, local_writer: int, value: float,
+                          writer: int) -> bool:  # fmt: skip
+        return writer > local_writer  # keep the entry of the larger writer id
+
+    return keep_writer_order
+
+
 def _rollout(kwargs: dict[str, Any], path: str, ticks: int = 120) -> list[BatchStep]:
     """One episode's steps through ``path``: "default", "world_step" or "parts"."""
     env = SwarmDecisionEnv(max_cycles=10**6, **kwargs)
@@ -66,8 +77,15 @@ def _assert_same(a_steps: list[BatchStep], b_steps: list[BatchStep]) -> None:
         {"n_robots": 12, "physics": "pymunk", "packet_loss": 0.3, "floor": "tiles"},
         {"n_robots": 16, "physics": "fast", "profile": "study", "failures": "mute:3@1+crash:2@2",
          "conflict_handler": "min_value"},  # fmt: skip
+        # pymunk without loss: World.step ends the tick in finish_world_tick, with the
+        # relaying beacons' rows and budgets and a scenario's silent and deaf robots.
+        {"n_robots": 14, "physics": "pymunk", "comm_range": 0.4, "beacon_relay": True,
+         "failures": "crash:2@1+mute:2@1.5"},  # fmt: skip
+        # A custom conflict handler: its own delivery kernel, the calls one by one.
+        {"n_robots": 12, "physics": "fast", "conflict_handler": _custom_handler()},
     ],
-    ids=["fast", "pymunk-loss-tiles", "study-failures-min"],
+    ids=["fast", "pymunk-loss-tiles", "study-failures-min", "pymunk-relay-failures",
+         "fast-custom-handler"],
 )
 def test_every_tick_path_equals_the_parts(kwargs: dict[str, Any]) -> None:
     parts = _rollout(kwargs, "parts")

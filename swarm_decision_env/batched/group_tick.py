@@ -43,21 +43,17 @@ import numpy as np
 from numba import njit, typed
 
 from swarm_decision_env.config.env_config import EnvConfig
-from swarm_decision_env.core.constants import OPINION_UNDECIDED, TAG_NONE, WHEEL_DISTANCE
+from swarm_decision_env.core.constants import OPINION_UNDECIDED, WHEEL_DISTANCE
 from swarm_decision_env.spaces.actions import SwarmAction
 from swarm_decision_env.spaces.observation import ObservationLayout, fill_observations
 from swarm_decision_env.tasks.decision import DecisionTask, tick_verdict
 from swarm_decision_env.tasks.metrics import consensus_code, tally_tick
 from swarm_decision_env.world.comms.radio import SWARM_LIST_PERIOD
-from swarm_decision_env.world.comms.stigmergy import MSG_NONE, builtin_index, deliver_builtin
+from swarm_decision_env.world.comms.stigmergy import builtin_index
 from swarm_decision_env.world.physics.fast import FastSwarmPhysics, grown_state, step_state
 from swarm_decision_env.world.physics.fast_layout import DONE
 from swarm_decision_env.world.simulator import Readings, World
-from swarm_decision_env.world.tick_kernels import (
-    begin_world_tick,
-    hear_and_sense,
-    links_and_packets,
-)
+from swarm_decision_env.world.tick_kernels import begin_world_tick, finish_world_tick
 
 _NO_MASK = np.zeros(0, np.bool_)  # no silent or deaf radio nodes
 
@@ -159,33 +155,6 @@ def tick_params(env: CopyEnv, study_task: bool) -> np.ndarray:
     return params
 
 
-@njit(cache=True)
-def _mask_links(
-    indptr: np.ndarray, indices: np.ndarray, silent: np.ndarray, deaf: np.ndarray,
-    o_tag: np.ndarray, o_type: np.ndarray, o_bytes: np.ndarray,
-) -> np.ndarray:  # fmt: skip
-    """The links' lost flags of silent senders and deaf receivers (``Radio.losses``, no loss).
-
-    A silent node's packet is emptied; ``silent`` and ``deaf`` are masks over
-    the radio nodes, or empty for none.
-    """
-    lost = np.zeros(indices.shape[0], np.bool_)
-    if silent.shape[0]:
-        for i in range(silent.shape[0]):
-            if silent[i]:
-                o_tag[i] = TAG_NONE
-                o_type[i, :] = MSG_NONE
-                o_bytes[i] = 0
-        for q in range(indices.shape[0]):
-            lost[q] = silent[indices[q]]
-    if deaf.shape[0]:
-        for r in range(indptr.shape[0] - 1):
-            if deaf[r]:
-                for q in range(indptr[r], indptr[r + 1]):
-                    lost[q] = True
-    return lost
-
-
 def _copy_arrays(env: CopyEnv) -> dict[str, np.ndarray]:
     world = env.world
     assert world is not None
@@ -271,24 +240,13 @@ def _copy_tick(
         e = np.empty(0, np.bool_)
         z = np.empty(0, np.int8)
         return status, s, e8, e, e8, np.empty((0, 4), np.float32), z, z, e
-    pos = st.pos
-    if node_pos.shape[0] > n:  # relaying beacons: their rows stay, budgets by tick
-        node_pos[:n] = pos
-        budgets[n:] = relay_budgets[world_ticks[j] % relay_budgets.shape[0]]
-    else:
-        node_pos = pos
-    indptr, indices = links_and_packets(
-        node_pos, ranges, n, half, budgets, bc_pending, bc_tag, bc_value, q_type, q_value,
-        q_ts, q_writer, o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
-    )  # fmt: skip
-    lost = _mask_links(indptr, indices, silent, deaf, o_tag, o_type, o_bytes)
-    args = (indptr, indices, lost, o_type, o_svalue, o_ts, o_writer, known, value, ts,
-            writer, conflicts, q_type, q_value, q_ts, q_writer)  # fmt: skip
-    deliver_builtin(handler, *args)
-    proximity, contact, lights, ground, beacon, zone, avoiding = hear_and_sense(
-        indptr[: n + 1], indices, lost, o_tag, o_value, heard, pos, st.ang, wall,
-        inside_miss, reach, half, light, light_quirk, u[u_rows[j]:u_rows[j + 1]], rho,
-        tiles, edge, tile_size, beacons, beacon_zone, beacon_range,
+    _, _, proximity, contact, lights, ground, beacon, zone, avoiding = finish_world_tick(
+        st.pos, st.ang, world_ticks[j], node_pos, ranges, budgets, relay_budgets, bc_pending,
+        bc_tag, bc_value, known, value, ts, writer, conflicts, q_type, q_value, q_ts, q_writer,
+        o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes, heard, silent, deaf,
+        handler, half, wall, inside_miss, reach, light, light_quirk,
+        u[u_rows[j]:u_rows[j + 1]], rho, tiles, edge, tile_size, beacons, beacon_zone,
+        beacon_range,
     )  # fmt: skip
     world_ticks[j] += 1
     if p.study_task:  # DecisionTask.end_tick with MetricsTracker.update

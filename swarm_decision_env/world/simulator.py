@@ -16,16 +16,24 @@ from swarm_decision_env.core.constants import WHEEL_DISTANCE
 from swarm_decision_env.spaces.actions import SwarmAction
 from swarm_decision_env.world.arena import Arena, Floor
 from swarm_decision_env.world.comms.radio import SWARM_LIST_PERIOD, Radio, beacon_budget
-from swarm_decision_env.world.comms.stigmergy import CONFLICT_HANDLERS, KEEP_LOCAL_SUFFIX, Replicas
+from swarm_decision_env.world.comms.stigmergy import (
+    CONFLICT_HANDLERS,
+    KEEP_LOCAL_SUFFIX,
+    Replicas,
+    builtin_index,
+)
 from swarm_decision_env.world.physics.backends import make_physics
 from swarm_decision_env.world.placement import place_robots
 from swarm_decision_env.world.sensing.avoidance import avoiding_rows
 from swarm_decision_env.world.sensing.sensors import SENSING_REACH, occluder_reach, sense_kernel
 from swarm_decision_env.world.tick_kernels import (
     begin_world_tick,
+    finish_world_tick,
     hear_and_sense,
     links_and_packets,
 )
+
+_NO_MASK = np.zeros(0, np.bool_)  # no silent or deaf radio nodes
 
 
 @dataclass
@@ -99,14 +107,16 @@ class World:
         self.stigmergy = Replicas(nodes, config.stigmergy_keys, handler)
         self.replicas = self.stigmergy.head(n) if self.relays else self.stigmergy
         self.radio = Radio(nodes, config.stigmergy_keys, config.packet_bytes, config.packet_loss)
+        # The built-in conflict handler's row (finish_world_tick's delivery), None: custom.
+        self.handler_index = builtin_index(self.stigmergy.delivery)
         self.node_ranges = np.full(nodes, float(config.comm_range))
         self.node_ranges[n:] = self.arena.beacon_range
         # step's radio node positions: the robots' rows are rewritten each tick,
         # the beacons' stay (node_positions returns a fresh array instead).
         self.node_buffer = np.concatenate([positions, self.arena.beacons]) if self.relays else None
-        self.relay_budgets = [  # the beacons' byte budget, by tick modulo its period
-            beacon_budget(t, config.packet_bytes) for t in range(SWARM_LIST_PERIOD)
-        ]
+        self.relay_budgets = np.array(  # the beacons' byte budget, by tick modulo its period
+            [beacon_budget(t, config.packet_bytes) for t in range(SWARM_LIST_PERIOD)], np.int64
+        )
         self.ticks = 0
         self.turning = np.zeros(n, np.int8)
         self.silent: np.ndarray | None = None  # robots whose radio sends nothing (a task sets it)
@@ -189,6 +199,10 @@ class World:
         physics.step(forward, turn)
         pos, heading = physics.positions, physics.headings
         arena, floor = self.arena, self.floor
+        if radio.packet_loss == 0.0 and self.handler_index is not None:
+            return self._finish(pos, heading)
+        # Packet loss draws one number per link, and a custom conflict handler has
+        # its own delivery kernel: the calls of finish_world_tick one by one.
         self._tick_budgets()
         nodes = self.node_buffer
         if nodes is None:
@@ -212,6 +226,33 @@ class World:
             self.no_tiles if tiles is None else tiles, arena.zone_edge, cfg.tile_size,
             arena.beacons, arena.beacon_zone, arena.beacon_range,
         )  # fmt: skip
+        self.readings = Readings(proximity, light, ground, beacon, contact, avoiding, zone)
+        self.ticks += 1
+        return self.readings
+
+    def _finish(self, pos: np.ndarray, heading: np.ndarray) -> Readings:
+        """The tick after the physics step in one compiled call (``finish_world_tick``)."""
+        cfg, arena, floor = self.config, self.arena, self.floor
+        q, radio, o = self.stigmergy, self.radio, self.radio.outbox
+        silent, deaf = self._radio_masks()
+        tiles = floor.tiles
+        nodes = pos if self.node_buffer is None else self.node_buffer
+        u = floor.uniform_draws(4 * pos.shape[0], self.rng)
+        indptr, indices, proximity, contact, light, ground, beacon, zone, avoiding = (
+            finish_world_tick(
+                pos, heading, self.ticks, nodes, self.node_ranges, radio.budgets,
+                self.relay_budgets, radio.bc_pending, radio.bc_tag, radio.bc_value, q.known,
+                q.value, q.ts, q.writer, q.conflicts, q.q_type, q.q_value, q.q_ts, q.q_writer,
+                o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer, o.bytes,
+                radio.heard, _NO_MASK if silent is None else silent,
+                _NO_MASK if deaf is None else deaf, self.handler_index, arena.half,
+                arena.wall_face, self.inside_miss, self.sensing_reach, arena.light,
+                self.light_quirk, u, floor.rho, self.no_tiles if tiles is None else tiles,
+                arena.zone_edge, cfg.tile_size, arena.beacons, arena.beacon_zone,
+                arena.beacon_range,
+            )
+        )  # fmt: skip
+        radio.links = (indptr, indices)
         self.readings = Readings(proximity, light, ground, beacon, contact, avoiding, zone)
         self.ticks += 1
         return self.readings

@@ -29,9 +29,10 @@ from swarm_decision_env.world.comms.links import radio_links
 from swarm_decision_env.world.comms.radio import (
     fill_packets,
     hear_broadcasts_kernel,
+    mask_links,
     queue_broadcasts_kernel,
 )
-from swarm_decision_env.world.comms.stigmergy import local_gets, local_puts
+from swarm_decision_env.world.comms.stigmergy import deliver_builtin, local_gets, local_puts
 from swarm_decision_env.world.drive import drive_command
 from swarm_decision_env.world.sensing.avoidance import avoiding_rows
 from swarm_decision_env.world.sensing.sensors import sense_kernel
@@ -112,3 +113,55 @@ def hear_and_sense(
         tile_size, beacons, beacon_zone, beacon_reach,
     )  # fmt: skip
     return proximity, contact, lights, ground, beacon, zone, avoiding_rows(proximity)
+
+
+@njit(cache=True)
+def finish_world_tick(
+    pos: np.ndarray, heading: np.ndarray, tick: int, node_pos: np.ndarray, ranges: np.ndarray,
+    budgets: np.ndarray, relay_budgets: np.ndarray, bc_pending: np.ndarray, bc_tag: np.ndarray,
+    bc_value: np.ndarray, known: np.ndarray, value: np.ndarray, ts: np.ndarray,
+    writer: np.ndarray, conflicts: np.ndarray, q_type: np.ndarray, q_value: np.ndarray,
+    q_ts: np.ndarray, q_writer: np.ndarray, o_tag: np.ndarray, o_value: np.ndarray,
+    o_type: np.ndarray, o_svalue: np.ndarray, o_ts: np.ndarray, o_writer: np.ndarray,
+    o_bytes: np.ndarray, heard: np.ndarray, silent: np.ndarray, deaf: np.ndarray,
+    handler: int, half: float, wall: float, inside_miss: bool, reach: float,
+    light: np.ndarray, light_quirk: bool, u: np.ndarray, rho: np.ndarray, tiles: np.ndarray,
+    edge: float, tile_size: float, beacons: np.ndarray, beacon_zone: np.ndarray,
+    beacon_range: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip # noqa: E501
+    """The world's tick after the physics step, in one call: radio, stigmergy, sensing.
+
+    With relaying beacons (``node_pos`` longer than ``pos``) their rows stay and
+    their byte budgets follow ``tick`` through ``relay_budgets``; then
+    :func:`links_and_packets`, the silent senders' and deaf receivers' links
+    (:func:`~swarm_decision_env.world.comms.radio.mask_links`; empty masks:
+    none), the stigmergy delivery of built-in conflict handler ``handler``
+    (:func:`~swarm_decision_env.world.comms.stigmergy.deliver_builtin`) and
+    :func:`hear_and_sense` with the floor's draws ``u``. Every path of the
+    package ends its world tick here but the ones with packet loss or a
+    custom conflict handler, which make the same calls one by one
+    (``World.step``).
+
+    Returns:
+        The links (CSR ``indptr``, ``indices``), then :func:`hear_and_sense`'s
+        readings: proximity, contact, light, ground, beacon zone, zone, avoidance.
+    """
+    n = pos.shape[0]
+    if node_pos.shape[0] > n:  # relaying beacons: their rows stay, budgets by tick
+        node_pos[:n] = pos
+        budgets[n:] = relay_budgets[tick % relay_budgets.shape[0]]
+    else:
+        node_pos = pos
+    indptr, indices = links_and_packets(
+        node_pos, ranges, n, half, budgets, bc_pending, bc_tag, bc_value, q_type, q_value,
+        q_ts, q_writer, o_tag, o_value, o_type, o_svalue, o_ts, o_writer, o_bytes,
+    )  # fmt: skip
+    lost = mask_links(indptr, indices, silent, deaf, o_tag, o_type, o_bytes)
+    deliver_builtin(handler, indptr, indices, lost, o_type, o_svalue, o_ts, o_writer, known,
+                    value, ts, writer, conflicts, q_type, q_value, q_ts, q_writer)  # fmt: skip
+    proximity, contact, lights, ground, beacon, zone, avoiding = hear_and_sense(
+        indptr[: n + 1], indices, lost, o_tag, o_value, heard, pos, heading, wall,
+        inside_miss, reach, half, light, light_quirk, u, rho, tiles, edge, tile_size, beacons,
+        beacon_zone, beacon_range,
+    )  # fmt: skip
+    return indptr, indices, proximity, contact, lights, ground, beacon, zone, avoiding

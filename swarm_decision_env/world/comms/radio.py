@@ -147,6 +147,33 @@ def hear_broadcasts_kernel(
             heard[r, 2 * (tag - 1) + 1] += o_value[s]
 
 
+@njit(cache=True)
+def mask_links(
+    indptr: np.ndarray, indices: np.ndarray, silent: np.ndarray, deaf: np.ndarray,
+    o_tag: np.ndarray, o_type: np.ndarray, o_bytes: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """The lost flags of silent senders' and deaf receivers' links (``Radio.losses``, no loss).
+
+    A silent node's packet is emptied; ``silent`` and ``deaf`` are masks over
+    the radio nodes, or empty for none.
+    """
+    lost = np.zeros(indices.shape[0], np.bool_)
+    if silent.shape[0]:
+        for i in range(silent.shape[0]):
+            if silent[i]:
+                o_tag[i] = TAG_NONE
+                o_type[i, :] = MSG_NONE
+                o_bytes[i] = 0
+        for q in range(indices.shape[0]):
+            lost[q] = silent[indices[q]]
+    if deaf.shape[0]:
+        for r in range(indptr.shape[0] - 1):
+            if deaf[r]:
+                for q in range(indptr[r], indptr[r + 1]):
+                    lost[q] = True
+    return lost
+
+
 class Radio:
     """The swarm's radio: broadcast slots, the packet budget, loss and links.
 

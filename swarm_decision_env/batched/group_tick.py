@@ -1,8 +1,6 @@
 """Env ticks in one compiled call: a vector env group's copies, or one env.
 
-A copy stepped through ``step_validated`` pays for a dozen calls from Python
-per tick (the world's compiled parts, the task's tally, the result objects):
-at N = 20 that Python is about two thirds of the tick. :class:`GroupTick`
+:class:`GroupTick`
 steps a whole group of copies with one compiled call per step instead,
 reading each copy's actions from, and writing its observations, rewards,
 flags and per-robot infos to, the rows of the vector env's shared arrays;
@@ -10,13 +8,15 @@ the per-copy arrays travel as typed lists, built at each copy's reset.
 
 Each copy's tick is the one ``step_validated`` makes, kernel for kernel and
 in the same order, so every result is bit for bit the same (tested): the
-world's tick (:mod:`swarm_decision_env.world.tick_kernels`, the physics, the
-stigmergy delivery), the study's task (avoidance and byte tally, consensus,
-reward, termination) and the observation packing. The floor's draws come
-from each copy's own generator, drawn before the call in the order the tick
-draws them. Copies that need anything else (the pymunk backend, packet loss,
-a scenario's task, another conflict handler, privileged observations) go
-through ``step_validated``: :func:`supports` tells which.
+world's tick (``begin_world_tick``, the physics, ``finish_world_tick`` of
+:mod:`swarm_decision_env.world.tick_kernels`), the study's task (avoidance
+and byte tally, consensus, :func:`~swarm_decision_env.tasks.decision.tick_verdict`)
+and the observation packing; its parameters are one named record
+(:data:`TICK_PARAMS`). The floor's draws come from each copy's own
+generator, drawn before the call in the order the tick draws them. Copies
+that need anything else (the pymunk backend, packet loss, another task,
+a custom conflict handler, privileged observations) go through
+``step_validated``: :func:`supports` tells which.
 
 During an episode the group call keeps a copy's world and task arrays (the
 replicas, queues, physics state, the tracker's tallies) up to date, and its
@@ -29,9 +29,10 @@ only current at an episode's end: the copies are the vector env's own, and
 it reads nothing else of them.
 
 :class:`EnvTick` is the same tick for one env, a group of one: the env's
-``step_validated`` runs it where :func:`supports` allows, and writes the
-counters, poses and ``world.readings`` back after every tick, so that
-everything a caller reads stays current.
+``step_validated`` runs it where :func:`supports_world` allows (any task:
+a scenario's or a custom task begins and ends the tick in Python around the
+call), and writes the counters, poses and ``world.readings`` back after
+every tick, so that everything a caller reads stays current.
 """
 
 from __future__ import annotations

@@ -7,6 +7,8 @@ exactly; scripted opinions make consensus happen on a known tick.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from conftest import idle
@@ -331,3 +333,14 @@ def test_scenario_episodes_are_deterministic() -> None:
 def test_a_row_without_a_scenario_has_null_scenario_columns() -> None:
     row = scenario_row(None)
     assert set(row) == set(scenario_columns()) and all(v is None for v in row.values())
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"failures": "crash:1@1e308"}, {"site_changes": "1e308:0.1:0.9"},
+     {"site_changes": ((1e308, 0.1, 0.9),)}, {"failures": "mute:1@inf"}],  # fmt: skip
+    ids=["crash", "site-change", "site-change-tuple", "inf"],
+)
+def test_huge_event_times_are_refused_by_name(kwargs: dict[str, Any]) -> None:
+    with pytest.raises(ValueError, match="time"):
+        swarm_decision_v0.parallel_env(n_robots=6, **kwargs)

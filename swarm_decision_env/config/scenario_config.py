@@ -87,8 +87,15 @@ def share_count(share: float, n_robots: int) -> int:
 
 
 def first_tick(time_s: float, ticks_per_second: int) -> int:
-    """The first tick that starts at or after ``time_s`` (tick k starts at k / tps s)."""
-    return int(math.ceil(time_s * ticks_per_second - 1e-9))
+    """The first tick that starts at or after ``time_s`` (tick k starts at k / tps s).
+
+    Raises:
+        ValueError: If the time is so large that its tick count is not finite.
+    """
+    ticks = time_s * ticks_per_second - 1e-9
+    if not math.isfinite(ticks):
+        raise ValueError(f"a time of {time_s!r} s is out of range: {ticks} ticks")
+    return int(math.ceil(ticks))
 
 
 def _number(name: str, text: str) -> float:
@@ -111,7 +118,7 @@ def _as_number(name: str, value: Any) -> float:
 def _time(name: str, value: float, max_cycles: int, tps: int) -> None:
     # The event must fall on a tick that runs: tick max_cycles - 1 is the last.
     limit = (max_cycles - 1) / tps
-    if not (0.0 <= value and first_tick(value, tps) <= max_cycles - 1):
+    if not (0.0 <= value <= limit + 1.0 / tps and first_tick(value, tps) <= max_cycles - 1):
         raise ValueError(
             f"{name}={value!r} s is out of range: allowed [0, {limit:g}] s, the start of the "
             f"last tick (max_cycles={max_cycles} ticks at {tps} ticks/s)"

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from swarm_decision_env.cli.main import main as cli_main
 from swarm_decision_env.study import ResultsDir, ResultsError, SpecError, load_spec, run_sweep
 from swarm_decision_env.study import commands as study_commands
 from swarm_decision_env.study.spec import PolicyEntry, SweepSpec, spec_from_dict
@@ -108,3 +109,30 @@ def test_the_cli_exits_2_on_an_unsafe_name(tmp_path: Path, capsys: pytest.Captur
 def test_a_list_inside_an_axis_is_one_value_of_a_list_keyword() -> None:
     spec = spec_from_dict(_data(env={"quirks": [["light_index"], []], "max_cycles": 5}))
     assert sorted(t.env["quirks"] for t in spec.validate()) == [[], ["light_index"]]
+
+
+@pytest.mark.parametrize(
+    ("spec", "sets", "message"),
+    [
+        ('seeds = 100000\n[env]\nn_robots = [2, 3, 4, 5, 6, 7, 8, 9, 10, 11]\n'
+         'comm_range = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]\n',
+         [], "10000000 episodes"),
+        ('[env]\nn_robots = "4"\n', [], "n_robots must be an int"),
+        ("", ["n_robots=abc"], "n_robots must be an int"),
+        ("", ["foo=1"], "unknown env keyword"),
+    ],
+    ids=["too-many-episodes", "string-int", "set-string-int", "set-unknown-keyword"],
+)
+def test_sweep_refuses_a_bad_spec_at_once_writing_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture, spec: str, sets: list[str], message: str
+) -> None:
+    path = tmp_path / "spec.toml"
+    path.write_text(f'name = "bad"\n{spec}\n[[policies]]\nname = "honey_bee"\n')
+    out = tmp_path / "out"
+    argv = ["sweep", "--spec", str(path), "--out", str(out), "--workers", "1"]
+    for item in sets:
+        argv += ["--set", item]
+    assert cli_main(argv) == 2  # before listing any episode (10 M of them hung it)
+    err = capsys.readouterr().err
+    assert "error:" in err and message in err and "Traceback" not in err
+    assert not out.exists()

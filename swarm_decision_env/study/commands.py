@@ -34,7 +34,7 @@ def _warm_up(spec: Any) -> None:
     """
     from swarm_decision_env.baselines.warmup import warm_up
 
-    settings = [(t.policy, t.params, t.env) for t in spec.tasks()]
+    settings = spec.settings()  # one per grid point: the seeds compile nothing new
     try:
         warm_up(settings)
     except Exception:  # noqa: BLE001 - the sweep validates and reports
@@ -52,6 +52,7 @@ def _sweep(args: argparse.Namespace) -> int:
         spec = spec.with_env(parse_sets(args.set))
         if args.maps:
             spec = spec.with_maps(True)
+        spec.validate()  # before the warm-up lists its settings: a bad spec fails at once
         _warm_up(spec)
         summary = run_sweep(
             spec,

@@ -243,6 +243,14 @@ class SweepSpec:
     imports: tuple[str, ...] = ()
     source: str = field(default="", compare=False)
 
+    def settings(self) -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
+        """Return each policy's (name, params, env keywords) per grid point, seeds aside."""
+        out = []
+        for pol in self.policies:
+            for point in _axes({**dict(self.env), **dict(pol.env)}):
+                out.append((pol.name, dict(pol.params), point))
+        return out
+
     def tasks(self) -> list[Task]:
         """Return every episode of the sweep, in a stable order."""
         out: list[Task] = []

@@ -9,7 +9,15 @@ import pytest
 
 from swarm_decision_env.baselines import run_episode
 from swarm_decision_env.env.parallel_env import BatchStep
-from swarm_decision_env.study.maps import MAX_BLOCKS, MapRecorder, aggregate, load_maps, save_maps
+from swarm_decision_env.study.maps import (
+    MAX_BLOCKS,
+    MapRecorder,
+    MapsError,
+    aggregate,
+    load_maps,
+    readable_maps,
+    save_maps,
+)
 from swarm_decision_env.world.arena import ZONE_A, ZONE_NEST
 
 WHOLE = {"all": (0.0, 1.0)}
@@ -126,3 +134,41 @@ def test_recorder_through_run_episode() -> None:
     moves = r["movement/all/start/count"].sum() + r["movement/all/end/count"].sum()
     assert moves == 6 * res.ticks
     assert r["movement/opinion_a/start/count"].sum() <= r["movement/all/start/count"].sum()
+
+
+def test_a_damaged_maps_file_is_refused_by_name(tmp_path: Path) -> None:
+    rec = MapRecorder(4.0, WHOLE, subsets=("all",), stagnation_ticks=0)
+    rec.on_step(step([(0.05, 0.05)]))
+    good = tmp_path / "good.npz"
+    save_maps(good, rec.result())
+    assert readable_maps(good)
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(good.read_bytes()[:100])
+    foreign = tmp_path / "foreign.npz"
+    np.savez(foreign, something=np.zeros(3))
+    for bad in (truncated, foreign):
+        assert not readable_maps(bad)
+        with pytest.raises(MapsError, match=bad.name):
+            load_maps(bad)
+    with pytest.raises(MapsError, match="different arrays"):
+        aggregate([load_maps(good), {**load_maps(good), "stagnation/other": np.zeros(1)}])
+
+
+def test_a_damaged_map_is_run_again_and_left_out_of_the_figures(tmp_path: Path) -> None:
+    from swarm_decision_env.study import ResultsDir, preset, run_sweep
+    from swarm_decision_env.study.map_figures import map_groups
+
+    spec = preset("smoke").with_maps(True)
+    out = tmp_path / "results"
+    run_sweep(spec, out, workers=1, progress=False)
+    results = ResultsDir(out)
+    damaged = sorted((out / "maps").glob("*.npz"))[0]
+    damaged.write_bytes(damaged.read_bytes()[:100])
+    assert not results.has_maps(damaged.stem)
+    df = results.read()
+    with pytest.warns(UserWarning, match=damaged.name):
+        groups = map_groups(df, results)
+    assert groups  # the other episodes' maps are there
+    summary = run_sweep(spec, out, workers=1, progress=False)
+    assert summary.ran == 1  # the damaged episode ran again, the others were kept
+    assert results.has_maps(damaged.stem)

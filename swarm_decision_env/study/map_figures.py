@@ -24,6 +24,7 @@ and laying out their ticks.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -38,7 +39,7 @@ from matplotlib.ticker import FuncFormatter, NullFormatter
 
 from swarm_decision_env.core.constants import TICKS_PER_SECOND
 from swarm_decision_env.core.names import display_name
-from swarm_decision_env.study.maps import aggregate, load_maps
+from swarm_decision_env.study.maps import MapsError, aggregate, load_maps
 from swarm_decision_env.study.plotting import FORMATS, save
 from swarm_decision_env.study.results import ResultsDir
 
@@ -49,14 +50,31 @@ _ZONE_NAMES = {"a": "zone A", "b": "zone B", "nest": "the nest"}
 
 
 def map_groups(df: pd.DataFrame, results: ResultsDir) -> dict[tuple[str, float], dict[int, Any]]:
-    """Aggregate the maps of every (label, R), keyed by N (:func:`.maps.aggregate`)."""
+    """Aggregate the maps of every (label, R), keyed by N (:func:`.maps.aggregate`).
+
+    A maps file that cannot be read is left out with a warning naming it (a
+    ``--maps`` resume re-runs its episode), and so is a group whose seeds'
+    maps disagree: one bad file does not cost the whole report.
+    """
     groups: dict[tuple[str, float], dict[int, Any]] = {}
     for (label, r, n), rows in df.groupby(["label", "comm_range", "n_robots"]):
-        paths = [results.map_path(k) for k in rows["config_hash"] if results.has_maps(k)]
-        if paths:
-            groups.setdefault((str(label), float(r)), {})[int(n)] = aggregate(
-                load_maps(p) for p in paths
-            )
+        episodes = []
+        for key in rows["config_hash"]:
+            path = results.map_path(key)
+            if not path.is_file():
+                continue
+            try:
+                episodes.append(load_maps(path))
+            except MapsError as exc:
+                warnings.warn(f"left out of the maps: {exc}", stacklevel=2)
+        if not episodes:
+            continue
+        try:
+            pooled = aggregate(episodes)
+        except MapsError as exc:
+            warnings.warn(f"maps of {label}, R = {r:g}, N = {n} left out: {exc}", stacklevel=2)
+            continue
+        groups.setdefault((str(label), float(r)), {})[int(n)] = pooled
     return groups
 
 

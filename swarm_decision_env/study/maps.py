@@ -28,6 +28,7 @@ Robot subsets of the movement map (ground truth from the ``zone`` info):
 
 from __future__ import annotations
 
+import zipfile
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -201,10 +202,38 @@ def save_maps(path: str | Path, maps: Mapping[str, np.ndarray]) -> None:
     tmp.replace(p)
 
 
+class MapsError(ValueError):
+    """A maps file that cannot be read as an episode's maps (damaged or foreign)."""
+
+
+_REQUIRED = ("ticks", "cell", "extent")  # every maps file holds these, then its maps
+
+
 def load_maps(path: str | Path) -> dict[str, np.ndarray]:
-    """Read one episode's maps written by :func:`save_maps`."""
-    with np.load(path) as z:
-        return {k: z[k] for k in z.files}
+    """Read one episode's maps written by :func:`save_maps`.
+
+    Raises:
+        MapsError: If the file is not a readable ``.npz`` of maps (truncated,
+            damaged, or without the arrays every maps file holds), naming it.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            maps = {k: z[k] for k in z.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise MapsError(f"{path}: not a readable maps file ({exc})") from None
+    missing = [k for k in _REQUIRED if k not in maps]
+    if missing or not any(k.startswith("stagnation/") for k in maps):
+        raise MapsError(f"{path}: not a maps file (missing {missing or ['stagnation/...']})")
+    return maps
+
+
+def readable_maps(path: str | Path) -> bool:
+    """Whether ``path`` holds an episode's maps that :func:`load_maps` reads."""
+    try:
+        load_maps(path)
+    except MapsError:
+        return False
+    return True
 
 
 def aggregate(episodes: Iterable[Mapping[str, np.ndarray]]) -> dict[str, Any]:
@@ -219,6 +248,8 @@ def aggregate(episodes: Iterable[Mapping[str, np.ndarray]]) -> dict[str, Any]:
         "movement": {(subset, interval): (u, v, count)}}``.
     """
     eps = list(episodes)
+    if eps and any(e.keys() != eps[0].keys() for e in eps):
+        raise MapsError("the seeds' maps hold different arrays: recorded with other map settings")
     out: dict[str, Any] = {"seeds": len(eps), "stagnation": {}, "movement": {}}
     if not eps:
         return out

@@ -172,8 +172,15 @@ class ResultsDir:
         return self.root / MAPS / f"{key}.npz"
 
     def has_maps(self, key: str) -> bool:
-        """Whether the maps of the episode ``key`` are there."""
-        return self.map_path(key).is_file()
+        """Whether the maps of the episode ``key`` are there and readable.
+
+        A damaged maps file (truncated, or not the maps of an episode) counts
+        as missing, so that a ``--maps`` resume runs its episode again.
+        """
+        from swarm_decision_env.study.maps import readable_maps  # the env, only for maps
+
+        path = self.map_path(key)
+        return path.is_file() and readable_maps(path)
 
     def write_row(self, row: Mapping[str, Any]) -> Path:
         """Write one episode's row atomically; return its path."""

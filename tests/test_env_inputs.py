@@ -179,3 +179,26 @@ def test_ragged_values_name_the_robot() -> None:
     actions["robot_2"]["put"] = np.zeros(3)
     with pytest.raises(ValueError, match=r"robot_2.*'put' has shape \(3,\)"):
         env.step(actions)
+
+
+@pytest.mark.parametrize(
+    ("seed", "error", "message"),
+    [(1.5, TypeError, "seed must be an int"), (True, TypeError, "seed must be an int"),
+     ("3", TypeError, "seed must be an int"),
+     (-1, ValueError, "seed=-1 is out of range")],  # fmt: skip
+)
+def test_a_bad_seed_is_refused_by_name(seed: object, error: type, message: str) -> None:
+    env = swarm_decision_v0.parallel_env(n_robots=3)
+    with pytest.raises(error, match=message):
+        env.reset(seed=seed)  # type: ignore[arg-type]
+    env.reset(seed=np.int64(4))  # a NumPy integer is a seed
+
+
+def test_a_shape_error_names_the_odd_robot_even_when_it_is_the_first() -> None:
+    env = swarm_decision_v0.parallel_env(n_robots=4)
+    env.reset(seed=0)
+    actions = {a: env.action_space(a).sample() for a in env.agents}
+    actions["robot_0"]["move"] = np.zeros(3)
+    wanted = r"robot_0: 'move' has shape \(3,\), the other robots' \(2,\)"
+    with pytest.raises(ValueError, match=wanted):
+        env.step(actions)

@@ -344,3 +344,9 @@ def test_a_row_without_a_scenario_has_null_scenario_columns() -> None:
 def test_huge_event_times_are_refused_by_name(kwargs: dict[str, Any]) -> None:
     with pytest.raises(ValueError, match="time"):
         swarm_decision_v0.parallel_env(n_robots=6, **kwargs)
+
+
+def test_a_failure_share_that_strikes_no_robot_is_refused() -> None:
+    with pytest.raises(ValueError, match="strikes no robot of n_robots=10"):
+        swarm_decision_v0.parallel_env(n_robots=10, failures="crash:0.01@0")
+    swarm_decision_v0.parallel_env(n_robots=10, failures="crash:0.1@0")  # one robot

@@ -136,3 +136,33 @@ def test_sweep_refuses_a_bad_spec_at_once_writing_nothing(
     err = capsys.readouterr().err
     assert "error:" in err and message in err and "Traceback" not in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [('[env]\nrender_mode = "human"\n', "render_mode"),
+     ("[maps]\nenabled = true\ncell = 1e-6\n", "cells a side")],  # fmt: skip
+    ids=["render-mode", "tiny-map-cell"],
+)
+def test_a_sweep_refuses_what_would_run_for_ever_or_exhaust_memory(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    path = tmp_path / "spec.toml"
+    path.write_text(f'name = "bad"\n{text}\n[[policies]]\nname = "honey_bee"\n')
+    with pytest.raises(SpecError, match=message):
+        load_spec(path).validate()
+
+
+def test_report_and_plot_refuse_a_folder_that_is_not_a_sweep_s(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    foreign = tmp_path / "foreign"
+    (foreign / "rows").mkdir(parents=True)
+    (foreign / "report.md").write_text("mine\n")
+    for command in ("report", "plot"):
+        assert cli_main([command, str(foreign)]) == 2
+        assert "not a sweep's results folder" in capsys.readouterr().err
+    assert (foreign / "report.md").read_text() == "mine\n"
+    assert not (foreign / "figures").exists()
+    with pytest.raises(ResultsError, match="no name"):
+        ResultsDir("", create=True)

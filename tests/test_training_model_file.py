@@ -148,3 +148,8 @@ def test_a_model_for_another_config_fails_at_load_naming_the_mismatch(tmp_path: 
 def test_an_env_with_other_features_is_refused_at_reset() -> None:
     with pytest.raises(ValueError, match=r"stigmergy_keys=3 \(30 features"):
         run_episode(LearnedPolicy(SHIPPED[0]), seed=0, n_robots=3, stigmergy_keys=3)
+
+
+def test_a_missing_model_file_is_named_as_missing(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="model file .*model.zip does not exist"):
+        make("learned", path=str(tmp_path / "nowhere" / "model.zip"))

@@ -66,6 +66,8 @@ class LearnedPolicy(SwarmPolicy):
         import torch
 
         path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"model file {path} does not exist (path=)")
         if config is None:
             candidates = [path.parent / CONFIG_FILE, path.parent.parent / CONFIG_FILE]
             found = [c for c in candidates if c.exists()]

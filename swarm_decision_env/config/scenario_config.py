@@ -260,7 +260,15 @@ def check_scenario(
             "name the zone, 'A' or 'B'"
         )
     stubborn = share_count(stubborn_share, n_robots)
-    failed = sum(f.count(n_robots) for f in failure_plan(failures, tps))
+    plan = failure_plan(failures, tps)
+    for failure in plan:
+        if failure.count(n_robots) == 0:  # a share that rounds to no robot: a silent no-op
+            raise ValueError(
+                f"failures entry {failure.kind}:{failure.amount!r}@{failure.time_s:g} strikes no "
+                f"robot of n_robots={n_robots} (the share rounds to 0): give a larger share "
+                "or a count of robots"
+            )
+    failed = sum(f.count(n_robots) for f in plan)
     if stubborn + failed > n_robots - 1:
         raise ValueError(
             f"stubborn_share={stubborn_share!r} ({stubborn} robots) and failures={failures!r} "

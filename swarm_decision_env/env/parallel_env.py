@@ -260,7 +260,12 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
                 default to 0); see :func:`swarm_decision_env.world.placement.start_poses`.
         """
         if seed is not None:
-            self._np_random, _ = seeding.np_random(seed)
+            if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+                raise TypeError(f"seed must be an int >= 0 or None, got {type(seed).__name__} "
+                                f"{seed!r}")  # fmt: skip
+            if seed < 0:
+                raise ValueError(f"seed={seed} is out of range: allowed an int >= 0 or None")
+            self._np_random, _ = seeding.np_random(int(seed))
         poses = start_poses(self.config.n_robots, self.config.arena_size, options)
         self.world = World(self.config, self._np_random, poses)
         self.task.reset(self.world, self._np_random)

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -314,6 +315,10 @@ def _short(value: Any, limit: int = 80) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def _first_index(shapes: Sequence[tuple[str, tuple[int, ...]]], shape: tuple[int, ...]) -> int:
+    return next(i for i, (_, s) in enumerate(shapes) if s == shape)
+
+
 def _name_bad_robot(key: str, agents: Sequence[str], values: Sequence[Any]) -> None:
     """Raise the error of the first robot whose ``key`` value does not stack."""
     shapes = []
@@ -328,10 +333,13 @@ def _name_bad_robot(key: str, agents: Sequence[str], values: Sequence[Any]) -> N
                 f"{type(value).__name__} {_short(value)}"
             )
         shapes.append((agent, arr.shape))
-    first = shapes[0][1]
+    # The shape most robots give is the expected one (ties: the first robot's), so
+    # that an odd first robot is the one named.
+    counts = Counter(shape for _, shape in shapes)
+    expected = max(counts, key=lambda shape: (counts[shape], -_first_index(shapes, shape)))
     for agent, shape in shapes:
-        if shape != first:
+        if shape != expected:
             raise ValueError(
-                f"action of {agent}: {key!r} has shape {shape}, the other robots' {first}"
+                f"action of {agent}: {key!r} has shape {shape}, the other robots' {expected}"
             )
     raise ValueError(f"action field {key!r} cannot be stacked over robots")

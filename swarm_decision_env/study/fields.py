@@ -18,6 +18,7 @@ MAX_SEEDS = 100_000  # seeds of one sweep (a count, or the length of a list)
 MAX_SEED = 2**63 - 1  # rows store the seed as int64
 MAX_EPISODES = 1_000_000  # episodes of one sweep: policies x grid points x seeds
 MAX_STAGNATION_S = 1e6  # [maps] stagnation_s, seconds
+MAX_MAP_SIDE = 1000  # [maps] cells a side of the arena (the study: 4 m / 0.2 m = 20)
 NAME_RULE = "1 to 100 letters, digits, '.', '_', '+' or '-', starting with a letter or digit"
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._+-]{0,99}")
 

@@ -40,6 +40,7 @@ import dataclasses
 import hashlib
 import itertools
 import json
+import math
 import stat
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -219,6 +220,10 @@ def _axes(env: Mapping[str, Any]) -> Iterator[dict[str, Any]]:
         yield dict(zip(names, combo, strict=True))
 
 
+# Env keywords a sweep refuses: its episodes are never shown.
+SWEEP_EXCLUDED = frozenset({"render_mode", "render_radio_links"})
+
+
 @dataclass(frozen=True)
 class SweepSpec:
     """A sweep: policies x env keyword grid x seeds.
@@ -293,7 +298,7 @@ class SweepSpec:
         if not self.seeds:
             raise SpecError(f"sweep {self.name!r} has no seeds")
         fields.check_seeds(self.seeds, SpecError)
-        allowed = set(keyword_names())
+        allowed = set(keyword_names()) - SWEEP_EXCLUDED
         labels: set[str] = set()
         for pol in self.policies:
             if pol.name not in known_policies:
@@ -302,6 +307,13 @@ class SweepSpec:
                 )
             _check_params(pol)
             for scope, env in (("[env]", self.env), (f"policy {pol.display!r} env", pol.env)):
+                shown = sorted(set(env) & SWEEP_EXCLUDED)
+                if shown:
+                    raise SpecError(
+                        f"{shown} in {scope}: a sweep's episodes run unseen in worker "
+                        "processes (render_mode='human' would run each in real time); draw "
+                        "an episode with `swarm-decision run --video` instead"
+                    )
                 unknown = sorted(set(env) - allowed)
                 if unknown:
                     raise SpecError(
@@ -326,9 +338,17 @@ class SweepSpec:
             merged = {**dict(self.env), **dict(pol.env)}
             for point in _axes(merged):
                 try:
-                    EnvConfig.from_kwargs(**point)
+                    config = EnvConfig.from_kwargs(**point)
                 except (TypeError, ValueError) as exc:
                     raise SpecError(f"policy {pol.display!r}, grid point {point}: {exc}") from exc
+                side = math.ceil(config.arena_size / self.maps.cell)
+                if self.maps.enabled and side > fields.MAX_MAP_SIDE:
+                    raise SpecError(
+                        f"[maps] cell={self.maps.cell} m makes {side} cells a side in the "
+                        f"{config.arena_size:g} m arena of grid point {point}: allowed at most "
+                        f"{fields.MAX_MAP_SIDE} (a cell of at least "
+                        f"{config.arena_size / fields.MAX_MAP_SIDE:g} m)"
+                    )
         tasks = self.tasks()
         owner: dict[str, str] = {}
         for t in tasks:

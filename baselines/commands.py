@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from swarm_decision_env.baselines.parallel import EpisodeSpec, run_many
-from swarm_decision_env.cli.main import add_command
+from swarm_decision_env.cli.app import add_command
 from swarm_decision_env.cli.values import parse_sets
 from swarm_decision_env.core.constants import STRATEGIES, STUDY_SIZES
 

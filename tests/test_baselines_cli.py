@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from swarm_decision_env.baselines.commands import division_of_labor_size
-from swarm_decision_env.cli.main import main
+from swarm_decision_env.cli.app import main
 
 
 def test_run_prints_the_metrics(capsys: pytest.CaptureFixture[str]) -> None:

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from swarm_decision_env.cli.main import MODULE_EXTRAS, build_parser, main
+from swarm_decision_env.cli.app import MODULE_EXTRAS, build_parser, main
 from swarm_decision_env.cli.values import parse_sets, parse_value
 
 COMMANDS = ["run", "compare", "sweep", "plot", "report", "train", "train-compare"]
@@ -23,7 +23,7 @@ class Block(importlib.abc.MetaPathFinder):
             raise ModuleNotFoundError(f"No module named {{name!r}}", name=name)
         return None
 sys.meta_path.insert(0, Block())
-from swarm_decision_env.cli.main import main
+from swarm_decision_env.cli.app import main
 sys.exit(main(sys.argv[1:]))
 """
 
@@ -100,3 +100,37 @@ def test_run_and_compare_take_set(capsys: pytest.CaptureFixture[str]) -> None:
     assert "rho_a" in capsys.readouterr().err
     assert main(["compare", "--set", "nonsense"]) == 2
     assert "KEY=VALUE" in capsys.readouterr().err
+
+
+def test_a_damaged_kernel_cache_gets_an_error_line_with_the_folder_to_remove(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    import argparse
+    import pickle
+
+    from swarm_decision_env.cli import app as cli_module
+
+    # A frame in numba's cache loader, where numba unpickles its index files.
+    code = compile("def load():\n    raise pickle.UnpicklingError('pickle data was truncated')\n",
+                   "/site-packages/numba/core/caching.py", "exec")  # fmt: skip
+    namespace: dict = {"pickle": pickle}
+    exec(code, namespace)  # noqa: S102 - a fake frame, our own code
+
+    def broken(args: argparse.Namespace) -> int:
+        namespace["load"]()
+        return 0
+
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(func=broken, command="run")
+    monkeypatch.setattr(cli_module, "build_parser", lambda: parser)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "/cache/folder")
+    assert cli_module.main([]) == 2
+    err = capsys.readouterr().err
+    assert "cache looks damaged" in err and "remove /cache/folder" in err
+
+    def other(args: argparse.Namespace) -> int:
+        raise pickle.UnpicklingError("not from the cache")
+
+    parser.set_defaults(func=other)
+    with pytest.raises(pickle.UnpicklingError):  # not numba's: raised as it is
+        cli_module.main([])

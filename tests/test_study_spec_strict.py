@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from swarm_decision_env.cli.main import main as cli_main
+from swarm_decision_env.cli.app import main as cli_main
 from swarm_decision_env.study import ResultsDir, ResultsError, SpecError, load_spec, run_sweep
 from swarm_decision_env.study import commands as study_commands
 from swarm_decision_env.study.spec import PolicyEntry, SweepSpec, spec_from_dict

@@ -17,7 +17,7 @@ from stable_baselines3.common.env_checker import check_env  # noqa: E402
 from stable_baselines3.common.vec_env import VecCheckNan, VecEnv  # noqa: E402
 
 from swarm_decision_env.baselines import make, run_episode  # noqa: E402
-from swarm_decision_env.cli.main import build_parser  # noqa: E402
+from swarm_decision_env.cli.app import build_parser  # noqa: E402
 from swarm_decision_env.config.env_config import EnvConfig  # noqa: E402
 from swarm_decision_env.training.config import TrainConfig  # noqa: E402
 from swarm_decision_env.training.learned import LearnedPolicy  # noqa: E402

@@ -12,7 +12,7 @@ pytest.importorskip("imageio")
 
 from swarm_decision_env import swarm_decision_v0  # noqa: E402
 from swarm_decision_env.baselines import run_episode  # noqa: E402
-from swarm_decision_env.cli.main import main  # noqa: E402
+from swarm_decision_env.cli.app import main  # noqa: E402
 from swarm_decision_env.env.video import VideoRecorder  # noqa: E402
 
 

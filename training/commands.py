@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from swarm_decision_env.cli.main import add_command
+from swarm_decision_env.cli.app import add_command
 from swarm_decision_env.cli.values import parse_sets
 from swarm_decision_env.core.constants import STRATEGIES
 

@@ -110,7 +110,9 @@ def configure() -> Path | None:
     folder = cache_root() / source_digest()
     try:
         new = not folder.exists()
-        folder.mkdir(parents=True, exist_ok=True)
+        # Only the user may write there: numba unpickles what it finds (its design).
+        folder.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
+        folder.mkdir(mode=0o700, exist_ok=True)
         if not os.access(folder, os.W_OK):
             return None
         if new:

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from swarm_decision_env.cli.main import add_command
+from swarm_decision_env.cli.app import add_command
 from swarm_decision_env.cli.values import parse_sets
 from swarm_decision_env.study.presets import PRESETS
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import pickle
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -75,12 +77,34 @@ def missing_extra(err: ModuleNotFoundError) -> str | None:
     return MODULE_EXTRAS.get(root)
 
 
+def _from_kernel_cache(err: BaseException) -> bool:
+    """Whether ``err`` was raised while numba loaded a kernel from its on-disk cache."""
+    tb = err.__traceback__
+    while tb is not None:
+        name = tb.tb_frame.f_code.co_filename.replace("\\", "/")
+        if "/numba/" in name and name.endswith("caching.py"):
+            return True
+        tb = tb.tb_next
+    return False
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except (pickle.UnpicklingError, EOFError, ValueError, TypeError) as err:
+        if not _from_kernel_cache(err):
+            raise
+        folder = os.environ.get("NUMBA_CACHE_DIR") or "numba's __pycache__ folders"
+        print(
+            f"swarm-decision {args.command}: error: the compiled-kernel cache looks damaged "
+            f"({type(err).__name__}: {err}); remove {folder} and run again (the kernels "
+            "compile anew, about 30 s)",
+            file=sys.stderr,
+        )
+        return 2
     except ModuleNotFoundError as err:
         extra = missing_extra(err)
         if extra is None:

@@ -252,3 +252,23 @@ def test_learned_policy_params_are_checked_before_any_episode(tmp_path: Path) ->
     with pytest.raises(SpecError, match="not a file"):
         run_sweep(spec_from_dict(missing), out, workers=1, progress=False)
     assert not out.exists()
+
+
+def test_a_learned_policy_s_key_follows_its_model_and_the_config_beside_it(
+    tmp_path: Path,
+) -> None:
+    model = tmp_path / "run" / "model.zip"
+    model.parent.mkdir()
+    model.write_bytes(b"weights v1")
+    config = model.parent / "config.toml"
+    config.write_text("[wrapper]\ndecision_period = 10\n")
+    params = {"path": str(model)}
+    first = config_hash("learned", params, {}, 0)
+    config.write_text("[wrapper]\ndecision_period = 3\n")  # another policy, same weights
+    second = config_hash("learned", params, {}, 0)
+    assert second != first
+    model.write_bytes(b"weights v2")  # retrained into the same path
+    assert config_hash("learned", params, {}, 0) not in (first, second)
+    # An explicit config is a file param of its own: hashed as such.
+    explicit = {"path": str(model), "config": str(config)}
+    assert config_hash("learned", explicit, {}, 0) != config_hash("learned", params, {}, 0)

@@ -22,7 +22,7 @@ from swarm_decision_env.spaces.actions import SwarmAction
 from swarm_decision_env.spaces.observation import ObservationLayout
 from swarm_decision_env.training.config import TrainConfig
 from swarm_decision_env.training.features import FeatureLayout
-from swarm_decision_env.training.model_file import ModelFileError, build_network
+from swarm_decision_env.training.model_file import ModelFileError, build_network, config_beside
 from swarm_decision_env.training.modes import Controller, action_space
 from swarm_decision_env.training.train import CONFIG_FILE
 
@@ -69,11 +69,9 @@ class LearnedPolicy(SwarmPolicy):
         if not path.is_file():
             raise FileNotFoundError(f"model file {path} does not exist (path=)")
         if config is None:
-            candidates = [path.parent / CONFIG_FILE, path.parent.parent / CONFIG_FILE]
-            found = [c for c in candidates if c.exists()]
-            if not found:
+            config = config_beside(path)
+            if config is None:
                 raise FileNotFoundError(f"no {CONFIG_FILE} beside {path}: pass config=")
-            config = found[0]
         try:
             self.config = TrainConfig.load(config)
         except (OSError, ValueError, TypeError) as exc:

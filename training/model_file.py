@@ -194,3 +194,19 @@ def load_weights(network: Any, path: str | Path, observation: spaces.Box,
             f"model file {path}: its weights do not fit the network "
             f"(net_arch={widths}, {observation.shape[0]} features): {detail}"
         ) from None
+
+
+MODEL_CONFIG = "config.toml"  # the training run's config, written beside its model
+
+
+def config_beside(path: str | Path) -> Path | None:
+    """The training config that goes with the model file ``path``, None if there is none.
+
+    The run's ``config.toml`` beside the model, or one folder up (a run's
+    checkpoints sit in a subfolder of it).
+    """
+    path = Path(path)
+    for candidate in (path.parent / MODEL_CONFIG, path.parent.parent / MODEL_CONFIG):
+        if candidate.is_file():
+            return candidate
+    return None

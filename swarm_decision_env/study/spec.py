@@ -178,6 +178,12 @@ def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], 
         "policy": policy, "params": _jsonable(params), "env": _jsonable(full), "seed": seed,
     }  # fmt: skip
     files = _file_digests(params)
+    if policy == "learned" and "path" in params and not params.get("config"):
+        # The training config beside the model changes what it does (its wrapper's
+        # decision period, its modes): a changed config is another policy.
+        config = _config_beside(str(params["path"]))
+        if config is not None:
+            files.update(_file_digests({"config_beside": config}))
     if files:  # only then: the keys of policies without files stay as they were
         record["files"] = files
     blob = json.dumps(record, sort_keys=True, separators=(",", ":"))
@@ -185,6 +191,16 @@ def config_hash(policy: str, params: Mapping[str, Any], env: Mapping[str, Any], 
 
 
 _DIGESTS: dict[tuple[str, int, int], str] = {}
+
+
+def _config_beside(path: str) -> str | None:
+    """The training config a learned model at ``path`` reads (None: none, or no training)."""
+    try:
+        from swarm_decision_env.training.model_file import config_beside
+    except ImportError:  # the training package is not installed: nothing to digest
+        return None
+    config = config_beside(path)
+    return None if config is None else str(config)
 
 
 def _file_digests(params: Mapping[str, Any]) -> dict[str, str]:

@@ -113,7 +113,7 @@ def test_a_damaged_kernel_cache_gets_an_error_line_with_the_folder_to_remove(
     # A frame in numba's cache loader, where numba unpickles its index files.
     code = compile("def load():\n    raise pickle.UnpicklingError('pickle data was truncated')\n",
                    "/site-packages/numba/core/caching.py", "exec")  # fmt: skip
-    namespace: dict = {"pickle": pickle}
+    namespace: dict = {"pickle": pickle, "__name__": "numba.core.caching"}
     exec(code, namespace)  # noqa: S102 - a fake frame, our own code
 
     def broken(args: argparse.Namespace) -> int:

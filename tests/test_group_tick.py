@@ -24,6 +24,7 @@ import swarm_decision_env.vector.vector_env as vector
 from swarm_decision_env import swarm_decision_v0
 from swarm_decision_env.batched.group_tick import supports, supports_world
 from swarm_decision_env.spaces.actions import SwarmAction
+from swarm_decision_env.tasks.decision import DecisionTask
 from swarm_decision_env.vector.vector_env import SwarmVectorEnv
 from swarm_decision_env.world.comms.stigmergy import keep_larger_value
 
@@ -243,3 +244,41 @@ def test_an_env_the_one_call_tick_does_not_take_steps_through_separate_calls() -
     env.reset_batch(seed=0)
     env.step_batch(SwarmAction.idle(3, env.config.stigmergy_keys))
     assert env._fused is False
+
+
+class _ReplacingTask(DecisionTask):
+    """A custom task that replaces world arrays and writes what robots observe."""
+
+    def begin_tick(self, world: Any, action: SwarmAction) -> SwarmAction:
+        if self.tick == 5:  # a new array, not written in place: the call must see it
+            world.radio.budgets = np.full_like(world.radio.budgets, 31)
+        return action
+
+    def end_tick(self, world: Any, action: SwarmAction, avoid: Any, before: int) -> Any:
+        verdict = super().end_tick(world, action, avoid, before)
+        world.replicas.known[0] = False  # observed by robot 0 from the next observation on
+        return verdict
+
+
+def _custom_task_steps(fused: bool) -> list[Any]:
+    from swarm_decision_env.env.parallel_env import SwarmDecisionEnv
+
+    env = SwarmDecisionEnv(task=_ReplacingTask, n_robots=8, physics="fast", max_cycles=10**6)
+    env.reset_batch(seed=3)
+    if not fused:
+        env._fused = False  # World.step and the task in parts
+    space = env.action_space(env.possible_agents[0])
+    space.seed(5)
+    out = []
+    for _ in range(30):
+        d = {a: space.sample() for a in env.possible_agents}
+        for act in d.values():
+            act["opinion"] = 0
+        batch = env.step_batch(SwarmAction.from_dicts(d, env.possible_agents))
+        out.append((vars(batch), env.world.radio.outbox.bytes.copy()))
+    assert (env._fused is not False) == fused
+    return out
+
+
+def test_a_custom_task_that_replaces_arrays_gets_the_tick_of_separate_calls() -> None:
+    _assert_same(_custom_task_steps(True), _custom_task_steps(False))

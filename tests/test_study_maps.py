@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -146,12 +147,28 @@ def test_a_damaged_maps_file_is_refused_by_name(tmp_path: Path) -> None:
     truncated.write_bytes(good.read_bytes()[:100])
     foreign = tmp_path / "foreign.npz"
     np.savez(foreign, something=np.zeros(3))
-    for bad in (truncated, foreign):
+    # Bytes flipped inside a compressed member: zlib's error, or the zip's CRC check.
+    big = MapRecorder(4.0, WHOLE, subsets=("all",), stagnation_ticks=0, cell=0.05)
+    big.on_step(step([(0.05, 0.05)]))
+    save_maps(good, big.result())
+    with zipfile.ZipFile(good) as zf:
+        info = max(zf.infolist(), key=lambda i: i.compress_size)
+    data = bytearray(good.read_bytes())
+    start = info.header_offset + 30 + len(info.filename) + len(info.extra) + 8
+    for i in range(start, min(start + 24, start + info.compress_size - 1)):
+        data[i] ^= 0xFF
+    flipped = tmp_path / "flipped.npz"
+    flipped.write_bytes(bytes(data))
+    for bad in (truncated, foreign, flipped):
         assert not readable_maps(bad)
         with pytest.raises(MapsError, match=bad.name):
             load_maps(bad)
     with pytest.raises(MapsError, match="different arrays"):
         aggregate([load_maps(good), {**load_maps(good), "stagnation/other": np.zeros(1)}])
+    small = MapRecorder(4.0, WHOLE, subsets=("all",), stagnation_ticks=0)  # another cell
+    small.on_step(step([(0.05, 0.05)]))
+    with pytest.raises(MapsError, match="different arrays"):
+        aggregate([load_maps(good), small.result()])
 
 
 def test_a_damaged_map_is_run_again_and_left_out_of_the_figures(tmp_path: Path) -> None:

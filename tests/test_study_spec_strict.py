@@ -141,8 +141,10 @@ def test_sweep_refuses_a_bad_spec_at_once_writing_nothing(
 @pytest.mark.parametrize(
     ("text", "message"),
     [('[env]\nrender_mode = "human"\n', "render_mode"),
-     ("[maps]\nenabled = true\ncell = 1e-6\n", "cells a side")],  # fmt: skip
-    ids=["render-mode", "tiny-map-cell"],
+     ("[maps]\nenabled = true\ncell = 1e-6\n", "cells a side"),
+     ("[maps]\nenabled = false\ncell = 0\n", "cell=0"),
+     ("[maps]\nenabled = true\ncell = 0\n", "cell=0")],  # fmt: skip
+    ids=["render-mode", "tiny-map-cell", "zero-cell-off", "zero-cell-on"],
 )
 def test_a_sweep_refuses_what_would_run_for_ever_or_exhaust_memory(
     tmp_path: Path, text: str, message: str

@@ -350,18 +350,19 @@ class GroupTick:
         """Gather copy ``j``'s arrays after its reset (None: every copy's, after all reset)."""
         if j is None or self.arrays is None:
             self.rngs = [env.np_random for env in self.envs]
-            self.arrays = typed.List([self._arrays_of(i) for i in range(len(self.envs))])
+            self.arrays = typed.List([self.arrays_of(i) for i in range(len(self.envs))])
             self.states = typed.List([self.physics_of(env).state for env in self.envs])
             self._constants(self.envs[0])
             for i in range(len(self.envs)):
                 self._counters_of(i)
             return
         assert self.states is not None
-        self.arrays[j] = self._arrays_of(j)
+        self.arrays[j] = self.arrays_of(j)
         self.states[j] = self.physics_of(self.envs[j]).state
         self._counters_of(j)
 
-    def _arrays_of(self, j: int) -> tuple[np.ndarray, ...]:
+    def arrays_of(self, j: int) -> tuple[np.ndarray, ...]:
+        """Copy ``j``'s per-copy arrays, in the order the group call reads them."""
         arrays = _copy_arrays(self.envs[j])
         return (*(arrays[name] for name in _WORLD_ARRAYS), *self._drive[j])
 
@@ -480,13 +481,15 @@ class EnvTick:
         self.study_task = type(env.task) is DecisionTask
         self.group = GroupTick([env], [0], np.array([0, n], np.int64), self.study_task)
         self.group.refresh()
-        self._floor = (world.floor.rho, world.floor.tiles)
+        # What the call reads of the world, as gathered: a task that replaces an
+        # array (a site change redraws the floor) has it gathered again.
+        self._gathered = self.group.arrays_of(0)
         self.obs = np.empty((n, env.layout.size), np.float32)
         # The group's per-robot info rows: the tick's readings give them here.
         self._info = (np.empty(n, np.bool_), np.empty(n, np.bool_), np.empty(n, np.int64),
                       np.empty(n, np.int8), np.empty(n, np.int8))  # fmt: skip
         self._flags = (np.zeros(1), np.zeros(1, np.bool_), np.zeros(1, np.bool_))
-        self._relay_pad = np.zeros(world.relays, np.bool_)
+        self._relays = world.relays
         # Buffers over the radio nodes for the task's silent and deaf robots.
         self._node_masks = {"silent": np.zeros(n + world.relays, np.bool_),
                             "deaf": np.zeros(n + world.relays, np.bool_)}  # fmt: skip
@@ -495,7 +498,7 @@ class EnvTick:
         """A task's robot mask over the radio nodes (relaying beacons never silent or deaf)."""
         if mask is None:
             return _NO_MASK
-        if not self._relay_pad.shape[0]:
+        if not self._relays:
             return np.ascontiguousarray(mask, np.bool_)
         nodes = self._node_masks[name]
         nodes[: mask.shape[0]] = mask  # read every tick: a task may change its mask in place
@@ -509,13 +512,14 @@ class EnvTick:
             verdict (without it: 0.0, False, False, the task's to give).
         """
         world, group = self.world, self.group
-        floor = world.floor
-        if (world.physics is not self.physics or floor.rho is not self._floor[0]
-                or floor.tiles is not self._floor[1]):  # fmt: skip
-            # rebuilt mid-episode, or a site change redrew the floor: gather it again
+        stale = world.physics is not self.physics  # rebuilt mid-episode (World.move_robots)
+        if not self.study_task and not stale:  # the task's begin_tick may replace arrays
+            now = group.arrays_of(0)
+            stale = any(a is not b for a, b in zip(now, self._gathered, strict=True))
+        if stale:  # gather it again
             self.physics = world.physics
-            self._floor = (floor.rho, floor.tiles)
             group.refresh(0)
+            self._gathered = group.arrays_of(0)
         if group.draws:  # the floor's draws, from the env's generator
             group.rngs[0].random(out=group.draw_views[0])
         reward, terminated, truncated = self._flags

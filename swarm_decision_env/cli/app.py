@@ -81,8 +81,7 @@ def _from_kernel_cache(err: BaseException) -> bool:
     """Whether ``err`` was raised while numba loaded a kernel from its on-disk cache."""
     tb = err.__traceback__
     while tb is not None:
-        name = tb.tb_frame.f_code.co_filename.replace("\\", "/")
-        if "/numba/" in name and name.endswith("caching.py"):
+        if tb.tb_frame.f_globals.get("__name__") == "numba.core.caching":
             return True
         tb = tb.tb_next
     return False

@@ -400,13 +400,18 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             episode = verdict.episode
         if episode is not None:
             self.agents = []
-        # Privileged observations hold fields the call does not pack: packed here.
-        observations = None if self.config.privileged_observations else fused.obs.copy()
+        # Packed here after another task's end_tick (which may write what robots
+        # observe, as around World.step) and for privileged observations (fields the
+        # call does not pack); else the call's packing.
+        packed = study and not self.config.privileged_observations
+        observations = fused.obs.copy() if packed else None
         batch = self._batch(
             action.opinion, reward, terminated, truncated, avoid, episode,
             observations=observations,
         )  # fmt: skip
         self._last = batch
+        if self.render_mode == "human":
+            self.render()
         return batch
 
     def _check_live(self) -> None:

@@ -28,7 +28,6 @@ Robot subsets of the movement map (ground truth from the ``zone`` info):
 
 from __future__ import annotations
 
-import zipfile
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -219,8 +218,8 @@ def load_maps(path: str | Path) -> dict[str, np.ndarray]:
     try:
         with np.load(path, allow_pickle=False) as z:
             maps = {k: z[k] for k in z.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-        raise MapsError(f"{path}: not a readable maps file ({exc})") from None
+    except Exception as exc:  # noqa: BLE001 - zip, zlib, npy header: any damage is one answer
+        raise MapsError(f"{path}: not a readable maps file ({type(exc).__name__}: {exc})") from None
     missing = [k for k in _REQUIRED if k not in maps]
     if missing or not any(k.startswith("stagnation/") for k in maps):
         raise MapsError(f"{path}: not a maps file (missing {missing or ['stagnation/...']})")
@@ -248,8 +247,16 @@ def aggregate(episodes: Iterable[Mapping[str, np.ndarray]]) -> dict[str, Any]:
         "movement": {(subset, interval): (u, v, count)}}``.
     """
     eps = list(episodes)
-    if eps and any(e.keys() != eps[0].keys() for e in eps):
-        raise MapsError("the seeds' maps hold different arrays: recorded with other map settings")
+    if eps and any(
+        e.keys() != eps[0].keys()
+        or any(np.shape(e[k]) != np.shape(eps[0][k]) for k in e)
+        or not np.array_equal(e.get("extent", ()), eps[0].get("extent", ()))
+        for e in eps
+    ):
+        raise MapsError(
+            "the seeds' maps hold different arrays (names, shapes or extent): recorded with "
+            "other map settings or another arena"
+        )
     out: dict[str, Any] = {"seeds": len(eps), "stagnation": {}, "movement": {}}
     if not eps:
         return out

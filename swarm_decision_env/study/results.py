@@ -137,15 +137,15 @@ class ResultsDir:
                 raise ResultsError(f"results folder {self.root / ROWS} is not writable")
         elif not (self.root / ROWS).is_dir():
             raise ResultsError(f"{self.root} is not a results folder (no {ROWS}/ inside)")
-        elif not self._row_files() and not any((self.root / SPECS).glob("*.json")):
+        if not os.access(self.root / ROWS, os.R_OK | os.X_OK):
+            raise ResultsError(f"results folder {self.root / ROWS} is not readable")
+        if not create and not self._row_files() and not any((self.root / SPECS).glob("*.json")):
             # An empty rows/ and no spec: not a sweep's folder (plot and report would
             # write their figures and report.md into someone else's folder).
             raise ResultsError(
                 f"{self.root} is not a sweep's results folder: no rows and no "
                 f"{SPECS}/*.json that a sweep writes"
             )
-        if not os.access(self.root / ROWS, os.R_OK | os.X_OK):
-            raise ResultsError(f"results folder {self.root / ROWS} is not readable")
         self._check_files()
 
     def _row_files(self) -> list[Path]:

@@ -357,8 +357,10 @@ class SweepSpec:
                     config = EnvConfig.from_kwargs(**point)
                 except (TypeError, ValueError) as exc:
                     raise SpecError(f"policy {pol.display!r}, grid point {point}: {exc}") from exc
+                if not self.maps.enabled or not self.maps.cell > 0.0:
+                    continue  # no maps (a cell out of range is the maps check's to name)
                 side = math.ceil(config.arena_size / self.maps.cell)
-                if self.maps.enabled and side > fields.MAX_MAP_SIDE:
+                if side > fields.MAX_MAP_SIDE:
                     raise SpecError(
                         f"[maps] cell={self.maps.cell} m makes {side} cells a side in the "
                         f"{config.arena_size:g} m arena of grid point {point}: allowed at most "

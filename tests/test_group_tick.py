@@ -210,6 +210,8 @@ ENV_CASES: dict[str, dict[str, Any]] = {
     "scenario-tiles": {"failures": "mute:2@0.3", "site_changes": "1:0.3:0.7", "floor": "tiles",
                        "comm_range": 0.4, "max_cycles": 60},
     "privileged": {"privileged_observations": True},
+    "scenario-no-relay": {"failures": "mute:2@0.5", "stubborn_share": 0.2, "beacon_relay": False,
+                          "max_cycles": 60},
 }  # fmt: skip
 
 

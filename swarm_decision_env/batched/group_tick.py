@@ -57,6 +57,7 @@ from swarm_decision_env.world.simulator import Readings, World
 from swarm_decision_env.world.tick_kernels import begin_world_tick, finish_world_tick
 
 _NO_MASK = np.zeros(0, np.bool_)  # no silent or deaf radio nodes
+_NO_NODES = np.zeros((0, 2))  # no radio nodes beside the robots: the tick uses their positions
 
 # Per-copy arrays the group call reads and writes (a tuple per copy, in this order).
 _WORLD_ARRAYS = (
@@ -156,24 +157,22 @@ def tick_params(env: CopyEnv, study_task: bool) -> np.ndarray:
     return params
 
 
-def _copy_arrays(env: CopyEnv) -> dict[str, np.ndarray]:
+def _copy_arrays(env: CopyEnv) -> tuple[np.ndarray, ...]:
+    """The copy's world and tracker arrays, in the order of :data:`_WORLD_ARRAYS`."""
     world = env.world
     assert world is not None
     q, radio, o = world.stigmergy, world.radio, world.radio.outbox
     tracker = env.task.tracker
     tiles = world.floor.tiles
-    return {
-        "known": q.known, "value": q.value, "ts": q.ts, "writer": q.writer,
-        "conflicts": q.conflicts, "q_type": q.q_type, "q_value": q.q_value, "q_ts": q.q_ts,
-        "q_writer": q.q_writer, "bc_pending": radio.bc_pending, "bc_tag": radio.bc_tag,
-        "bc_value": radio.bc_value, "budgets": radio.budgets, "heard": radio.heard,
-        "o_tag": o.bc_tag, "o_value": o.bc_value, "o_type": o.st_type, "o_svalue": o.st_value,
-        "o_ts": o.st_ts, "o_writer": o.st_writer, "o_bytes": o.bytes,
-        "turning": world.turning, "ranges": world.node_ranges,
-        "nodes": world.physics.positions if world.node_buffer is None else world.node_buffer,
-        "rho": world.floor.rho, "tiles": world.no_tiles if tiles is None else tiles,
-        "avoid_ticks": tracker.avoid_ticks, "bytes_sent": tracker.bytes_sent,
-    }  # fmt: skip
+    return (
+        q.known, q.value, q.ts, q.writer, q.conflicts, q.q_type, q.q_value, q.q_ts, q.q_writer,
+        radio.bc_pending, radio.bc_tag, radio.bc_value, radio.budgets, radio.heard,
+        o.bc_tag, o.bc_value, o.st_type, o.st_value, o.st_ts, o.st_writer, o.bytes,
+        world.turning, world.node_ranges,
+        _NO_NODES if world.node_buffer is None else world.node_buffer,
+        world.floor.rho, world.no_tiles if tiles is None else tiles,
+        tracker.avoid_ticks, tracker.bytes_sent,
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -263,9 +262,9 @@ def _copy_tick(
             p.reward_correct, p.reward_wrong, n, avoiders, ca - conflicts_before[j], sent,
             cons != OPINION_UNDECIDED, cons, p.better, task_ticks[j], p.max_cycles,
         )  # fmt: skip
-    view = obs[a:b]
-    fill_observations(view, offsets, proximity, lights, ground, beacon, heard, known[:n],
-                      value[:n], ts[:n])  # fmt: skip
+    if p.study_task:  # another task packs after its end_tick (it may write what robots see)
+        fill_observations(obs[a:b], offsets, proximity, lights, ground, beacon, heard,
+                          known[:n], value[:n], ts[:n])  # fmt: skip
     for i in range(n):
         i_avoiding[a + i] = avoiding[i]
         i_contact[a + i] = contact[i]
@@ -363,8 +362,7 @@ class GroupTick:
 
     def arrays_of(self, j: int) -> tuple[np.ndarray, ...]:
         """Copy ``j``'s per-copy arrays, in the order the group call reads them."""
-        arrays = _copy_arrays(self.envs[j])
-        return (*(arrays[name] for name in _WORLD_ARRAYS), *self._drive[j])
+        return (*_copy_arrays(self.envs[j]), *self._drive[j])
 
     @staticmethod
     def physics_of(env: CopyEnv) -> FastSwarmPhysics:

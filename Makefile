@@ -8,7 +8,7 @@ TEST_EXTRAS := render,train,study,distributed,rllib,dev,docs
 LINT_EXTRAS := dev
 # The pinned dev and CI stack (pip constraints): every install below reads it;
 # `make lock` refreshes it deliberately.
-LOCK := requirements/constraints.txt
+LOCK := constraints.txt
 PIP_PIN = $(PY) -m pip install -c $(LOCK)
 PIP_VERSION := 26.3.1
 # Extra pip arguments for torch, e.g. PyTorch's CPU-only index on a machine without a GPU

@@ -352,16 +352,22 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             )
         if self._fused is None:  # the episode's first step: can its tick be one call?
             self._fused = EnvTick(self) if supports_world(self) else False
-        if self._fused is not False:
-            return self._step_fused(self._fused, action)
+        fused = self._fused
+        if fused is not False and fused.study_task:
+            return self._step_study_fused(fused, action)
+        # Any other task (or no one-call tick) begins and ends the tick here, around
+        # the world's tick: one compiled call where it can be, else World.step.
         action = self.task.begin_tick(world, action)
         conflicts_before = total(world.replicas.conflicts)
         position_before = world.positions.copy()
         heading_before = world.headings.copy()
-        readings = world.step(action)
+        if fused is False:
+            world.step(action)
+        else:
+            fused.step(action)
         self._displacement = world.positions - position_before
         self._heading_change = world.headings - heading_before
-        avoid = readings.avoiding
+        avoid = world.readings.avoiding
         verdict = self.task.end_tick(world, action, avoid, conflicts_before)
         if verdict.episode is not None:
             self.agents = []
@@ -374,40 +380,25 @@ class SwarmDecisionEnv(ParallelEnv, EzPickle):
             self.render()
         return batch
 
-    def _step_fused(self, fused: EnvTick, action: SwarmAction) -> BatchStep:
-        # step_validated's world tick in one compiled call: the same kernels, task and
-        # packing, in the same order (bit for bit, tested). The study's task ends the
-        # tick inside the call (it has no begin_tick events and records nothing of its
-        # own); any other task begins and ends it here, as around World.step.
+    def _step_study_fused(self, fused: EnvTick, action: SwarmAction) -> BatchStep:
+        # The study's task ends the tick inside the one compiled call (it has no
+        # begin_tick events and records nothing of its own), which also packs the
+        # observations: the same kernels, task and packing in the same order as the
+        # path above (bit for bit, tested). Privileged fields are packed here.
         world = self.world
         assert world is not None
-        study = fused.study_task
-        if not study:
-            action = self.task.begin_tick(world, action)
-            conflicts_before = total(world.replicas.conflicts)
         position_before, heading_before = world.positions, world.headings  # replaced, not written
         reward, terminated, truncated = fused.step(action)
         self._displacement = world.positions - position_before
         self._heading_change = world.headings - heading_before
-        avoid = world.readings.avoiding
         episode = None
-        if study:
-            if terminated or truncated:
-                episode = self.task.summary(world)
-        else:
-            verdict = self.task.end_tick(world, action, avoid, conflicts_before)
-            reward, terminated, truncated = verdict.reward, verdict.terminated, verdict.truncated
-            episode = verdict.episode
-        if episode is not None:
+        if terminated or truncated:
+            episode = self.task.summary(world)
             self.agents = []
-        # Packed here after another task's end_tick (which may write what robots
-        # observe, as around World.step) and for privileged observations (fields the
-        # call does not pack); else the call's packing.
-        packed = study and not self.config.privileged_observations
-        observations = fused.obs.copy() if packed else None
+        packed = not self.config.privileged_observations
         batch = self._batch(
-            action.opinion, reward, terminated, truncated, avoid, episode,
-            observations=observations,
+            action.opinion, reward, terminated, truncated, world.readings.avoiding, episode,
+            observations=fused.obs.copy() if packed else None,
         )  # fmt: skip
         self._last = batch
         if self.render_mode == "human":
